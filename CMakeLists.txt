@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(georover VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(GEOROVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GEOROVER_TESTS "Build the test suites" ON)
+option(GEOROVER_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(GEOROVER_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+# --- core: portable robot brain (also compiled for atmega328p, see tests) -------------------
+file(GLOB GEOROVER_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/*.cpp)
+add_library(georover_core STATIC ${GEOROVER_CORE_SOURCES})
+target_include_directories(georover_core PUBLIC ${PROJECT_SOURCE_DIR})
+
+# --- analysis: host-only studies (paper reproduction, gain tuning) ---------------------------
+file(GLOB GEOROVER_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/analysis/*.cpp)
+add_library(georover_analysis STATIC ${GEOROVER_ANALYSIS_SOURCES})
+target_link_libraries(georover_analysis PUBLIC georover_core)
+
+# --- the georover CLI ------------------------------------------------------------------------
+file(GLOB GEOROVER_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/georover/*.cpp)
+add_executable(georover ${GEOROVER_APP_SOURCES})
+target_link_libraries(georover PRIVATE georover_analysis CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(GEOROVER_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GEOROVER_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,31 @@
+# georover — the two commands of the README, and a few more.
+#   make demo   install deps if missing, build (release), run the main job
+#   make test   install deps if missing, build (release), run the whole test suite (ctest)
+JOBS ?= $(shell nproc)
+.PHONY: deps configure build demo test test-asan bench clean
+
+deps:
+	@scripts/install-deps
+
+configure: deps
+	@cmake --preset release >/dev/null
+
+build: configure
+	@cmake --build --preset release -j $(JOBS)
+
+demo: build
+	@build/release/georover reproduce --out out/reproduce
+
+test: build
+	@ctest --preset release -j $(JOBS)
+
+test-asan: deps
+	@cmake --preset asan >/dev/null
+	@cmake --build --preset asan -j $(JOBS)
+	@ctest --preset asan -j $(JOBS)
+
+bench: build
+	@build/release/bench/georover_bench
+
+clean:
+	rm -rf build out

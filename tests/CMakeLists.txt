@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+find_package(rapidcheck REQUIRED)
+include(GoogleTest)
+
+# One test binary per layer; one test source file per source file of that layer (tests/<layer>/test_<name>.cpp).
+function(georover_layer_tests layer)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${layer} ${sources})
+  target_link_libraries(test_${layer} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock rapidcheck)
+  target_compile_definitions(test_${layer} PRIVATE GEOROVER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                   GEOROVER_CLI="$<TARGET_FILE:georover>")
+  gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${layer})
+endfunction()
+
+georover_layer_tests(core georover_core)
+georover_layer_tests(analysis georover_analysis)
+georover_layer_tests(apps georover_analysis nlohmann_json::nlohmann_json)
+if(TARGET test_apps)
+  add_dependencies(test_apps georover)
+endif()
+
+# core/ must compile unchanged for the ATmega328P with avr-g++ (gnu++14, no heap/exceptions/RTTI/STL).
+add_test(NAME core_compiles_for_atmega328p COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-core-avr
+         ${CMAKE_CURRENT_BINARY_DIR}/avr-core)
+set_tests_properties(core_compiles_for_atmega328p PROPERTIES LABELS avr)
