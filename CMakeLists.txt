@@ -18,16 +18,24 @@ endif()
 
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tomlplusplus REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # --- core: portable robot brain (also compiled for atmega328p, see tests) -------------------
 file(GLOB GEOROVER_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/core/*.cpp)
 add_library(georover_core STATIC ${GEOROVER_CORE_SOURCES})
 target_include_directories(georover_core PUBLIC ${PROJECT_SOURCE_DIR})
 
+# --- sim: host physics, terrain, fields, sensors, scenarios (double precision, host only) ---------
+file(GLOB GEOROVER_SIM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/sim/*.cpp)
+add_library(georover_sim STATIC ${GEOROVER_SIM_SOURCES})
+target_link_libraries(georover_sim PUBLIC georover_core Eigen3::Eigen tomlplusplus::tomlplusplus SQLite::SQLite3)
+
 # --- analysis: host-only studies (paper reproduction, gain tuning) ---------------------------
 file(GLOB GEOROVER_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/analysis/*.cpp)
 add_library(georover_analysis STATIC ${GEOROVER_ANALYSIS_SOURCES})
-target_link_libraries(georover_analysis PUBLIC georover_core)
+target_link_libraries(georover_analysis PUBLIC georover_core georover_sim)
 
 # --- the georover CLI ------------------------------------------------------------------------
 file(GLOB GEOROVER_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/georover/*.cpp)

@@ -16,6 +16,7 @@ function(georover_layer_tests layer)
 endfunction()
 
 georover_layer_tests(core georover_core)
+georover_layer_tests(sim georover_sim)
 georover_layer_tests(analysis georover_analysis)
 georover_layer_tests(apps georover_analysis nlohmann_json::nlohmann_json)
 if(TARGET test_apps)

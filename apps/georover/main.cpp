@@ -1,6 +1,27 @@
-#include <CLI/CLI.hpp>
+// georover — command-line entry point. Each subcommand is registered from its own source file.
+#include <exception>
+#include <iostream>
+
+#include "apps/georover/commands.h"
+
 int main(int argc, char** argv) {
-  CLI::App app{"georover"};
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+  CLI::App app{"georover — control stack and simulator for a four-wheeled skid-steered exploration robot"};
+  app.require_subcommand(1);
+  int exit_code = georover_cli::kExitOk;
+  georover_cli::register_reproduce(app, &exit_code);
+  georover_cli::register_kinematics(app, &exit_code);
+  georover_cli::register_tune(app, &exit_code);
+  georover_cli::register_sim(app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help prints and exits 0; any other parse error is one line and exit code 2.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "georover: " << e.what() << " (see --help)\n";
+    return georover_cli::kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "georover: " << e.what() << "\n";
+    return georover_cli::kExitFailure;
+  }
+  return exit_code;
 }
