@@ -32,10 +32,15 @@ file(GLOB GEOROVER_SIM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/sim/*.cpp
 add_library(georover_sim STATIC ${GEOROVER_SIM_SOURCES})
 target_link_libraries(georover_sim PUBLIC georover_core Eigen3::Eigen tomlplusplus::tomlplusplus SQLite::SQLite3)
 
+# --- telemetry: logs, CSV, SVG plots, reports -------------------------------------------------
+file(GLOB GEOROVER_TELEMETRY_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/telemetry/*.cpp)
+add_library(georover_telemetry STATIC ${GEOROVER_TELEMETRY_SOURCES})
+target_link_libraries(georover_telemetry PUBLIC georover_core SQLite::SQLite3)
+
 # --- analysis: host-only studies (paper reproduction, gain tuning) ---------------------------
 file(GLOB GEOROVER_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/analysis/*.cpp)
 add_library(georover_analysis STATIC ${GEOROVER_ANALYSIS_SOURCES})
-target_link_libraries(georover_analysis PUBLIC georover_core georover_sim)
+target_link_libraries(georover_analysis PUBLIC georover_core georover_sim georover_telemetry)
 
 # --- the georover CLI ------------------------------------------------------------------------
 file(GLOB GEOROVER_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/georover/*.cpp)

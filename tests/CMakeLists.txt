@@ -17,6 +17,7 @@ endfunction()
 
 georover_layer_tests(core georover_core)
 georover_layer_tests(sim georover_sim)
+georover_layer_tests(telemetry georover_telemetry)
 georover_layer_tests(analysis georover_analysis)
 georover_layer_tests(apps georover_analysis nlohmann_json::nlohmann_json)
 if(TARGET test_apps)

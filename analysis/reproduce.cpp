@@ -1,0 +1,242 @@
+#include "analysis/reproduce.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/kinematics.h"
+#include "telemetry/svg_plot.h"
+
+namespace analysis {
+namespace {
+
+std::string num(double v, const char* unit, int precision = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g %s", precision, v, unit);
+  return buf;
+}
+
+bool close_rel(double a, double b, double rel) { return std::fabs(a - b) <= rel * std::fabs(b); }
+
+ReproRow numeric_row(const char* metric, double paper, const char* paper_text, double ours, const char* unit,
+                     double rel_tol, std::string note) {
+  ReproRow r;
+  r.metric = metric;
+  r.paper_value = paper;
+  r.paper_text = paper_text;
+  r.ours_value = ours;
+  r.ours_text = num(ours, unit, 5);
+  r.unit = unit;
+  r.agrees = close_rel(ours, paper, rel_tol);
+  r.note = std::move(note);
+  return r;
+}
+
+ReproRow pending_row(const char* metric, const char* paper_text, std::string note) {
+  ReproRow r;
+  r.metric = metric;
+  r.paper_text = paper_text;
+  r.ours_text = "pending";
+  r.note = std::move(note);
+  return r;
+}
+
+PathTrace analytic_circle(double v, double w, double duration_s, double dt_s) {
+  PathTrace p;
+  for (double t = 0; t <= duration_s + 1e-9; t += dt_s) {
+    const core::Pose2 q = core::circle_pose(static_cast<core::real>(v), static_cast<core::real>(w), static_cast<core::real>(t));
+    p.t_s.push_back(t), p.x_m.push_back(q.x_m), p.y_m.push_back(q.y_m), p.yaw_rad.push_back(q.yaw_rad);
+  }
+  return p;
+}
+
+PathTrace integrated_circle(const core::BodyTwist& tw, double duration_s, double dt_s) {
+  PathTrace p;
+  core::Pose2 q{0, 0, 0};
+  const size_t n = static_cast<size_t>(std::llround(duration_s / dt_s));
+  for (size_t k = 0; k <= n; ++k) {
+    p.t_s.push_back(double(k) * dt_s), p.x_m.push_back(q.x_m), p.y_m.push_back(q.y_m), p.yaw_rad.push_back(q.yaw_rad);
+    q = core::integrate_exact(q, tw, static_cast<core::real>(dt_s));
+  }
+  return p;
+}
+
+}  // namespace
+
+ReproduceResult reproduce(const ReproduceOptions& o) {
+  ReproduceResult res;
+  const core::RobotParams& rp = o.robot;
+  const core::DriveGeometry g{rp.wheel_radius_m, rp.track_m};
+  const core::WheelSpeeds w{static_cast<core::real>(o.omega_left_radps), static_cast<core::real>(o.omega_right_radps)};
+  const core::BodyTwist tw = core::diff_drive_forward(g, w);
+  const core::TurnRadius tr = core::turning_radius(tw.vx_mps, tw.omega_radps);
+
+  char wheels[96];
+  std::snprintf(wheels, sizeof wheels, "R = %.3g m, C = %.3g m, wL = %.3g, wR = %.3g rad/s", double(rp.wheel_radius_m),
+                double(rp.track_m), o.omega_left_radps, o.omega_right_radps);
+  res.rows.push_back(numeric_row("linear_velocity", 0.825, "0.825 m/s", tw.vx_mps, "m/s", 1e-5,
+                                 std::string("core::diff_drive_forward, v = R(wR + wL)/2 with ") + wheels));
+  res.rows.push_back(numeric_row("angular_velocity", 0.625, "0.625 rad/s", tw.omega_radps, "rad/s", 1e-5,
+                                 std::string("core::diff_drive_forward, w = R(wR - wL)/C with ") + wheels));
+  res.rows.push_back(numeric_row(
+      "turning_radius", 1.32, "1.32 m", tr.radius_m, "m", 1e-5,
+      "core::turning_radius, Rt = v/w; ideal no-slip kinematics (the skid-steer radius is in slip_deviation)"));
+
+  // Motor speed step: §5.1 motor, §4.4 gains.
+  ClosedLoopConfig loop;
+  loop.motor = rp.motor;
+  loop.target_radps = o.target_radps;
+  loop.supply_v = o.supply_v;
+  loop.dt_s = o.control_dt_s;
+  loop.duration_s = 10.0;
+  res.closed_loop_paper = simulate_closed_loop(loop);
+  res.paper_metrics = step_metrics(res.closed_loop_paper, o.target_radps);
+  const StepMetrics& pm = res.paper_metrics;
+  res.open_loop_paper = simulate_open_loop(rp.motor, 2.5, 0.01, 10.0, MotorIntegrator::kPaperEuler);
+
+  TuneConfig tc;
+  tc.loop = loop;
+  tc.max_overshoot_pct = o.max_overshoot_pct;
+  res.tune = tune_motor_pid(tc);
+  ClosedLoopConfig tuned = loop;
+  tuned.gains = res.tune.gains;
+  res.closed_loop_tuned = simulate_closed_loop(tuned);
+  const double bound = min_t95_at_full_voltage_s(rp.motor, o.target_radps, o.supply_v);
+  res.full_voltage = simulate_open_loop(rp.motor, o.supply_v, 1e-3, 10.0, MotorIntegrator::kExact);
+  const double u_for_paper = voltage_needed_for_t95_v(rp.motor, o.target_radps, 0.2);
+
+  {
+    char note[640];
+    std::snprintf(note, sizeof note,
+                  "Closed loop: section 5.1 motor, section 4.4 gains (Kp 0.5, Ki 0.1, Kd 0.05), step to %.3g rad/s, "
+                  "PID every %.3g ms saturated to +-%.3g V, exact motor step. Physical lower bound at full %.3g V: "
+                  "t95 = %.3g s; reaching 95%% in 0.2 s needs >= %.0f V. Tuned gains (georover tune motor, "
+                  "overshoot <= %.3g%%): Kp %.4g, Ki %.4g, Kd %.4g give t95 = %.3g s, overshoot %.2f%%.",
+                  o.target_radps, o.control_dt_s * 1e3, o.supply_v, o.supply_v, bound, u_for_paper,
+                  o.max_overshoot_pct, double(res.tune.gains.kp), double(res.tune.gains.ki),
+                  double(res.tune.gains.kd), res.tune.metrics.t95_s, res.tune.metrics.overshoot_pct);
+    ReproRow r;
+    r.metric = "speed_response_time";
+    r.paper_value = 0.2;
+    r.paper_text = "0.2 s";
+    r.unit = "s";
+    if (pm.t95_s >= 0) {
+      r.ours_value = pm.t95_s;
+      r.ours_text = num(pm.t95_s, "s");
+      r.agrees = close_rel(pm.t95_s, 0.2, 0.10);
+    } else {
+      r.ours_text = "not reached in 10 s";
+      r.agrees = false;
+    }
+    r.note = note;
+    res.rows.push_back(r);
+  }
+  {
+    char note[512];
+    // Dominant (slow) time constant of the motor: the smaller-magnitude root of L J s² + (L B + R J) s + (R B + Kt Ke).
+    const double a = double(rp.motor.inductance_h) * rp.motor.inertia_kgm2;
+    const double b = double(rp.motor.inductance_h) * rp.motor.viscous_nms_per_rad + double(rp.motor.resistance_ohm) * rp.motor.inertia_kgm2;
+    const double c = double(rp.motor.resistance_ohm) * rp.motor.viscous_nms_per_rad + double(rp.motor.torque_nm_per_a) * rp.motor.back_emf_vs_per_rad;
+    const double disc = b * b - 4 * a * c;
+    const double slow_root = disc >= 0 ? (-b + std::sqrt(disc)) / (2 * a) : -b / (2 * a);
+    const std::string settle = pm.settling_2pct_s >= 0 ? "inside the 2% band from " + num(pm.settling_2pct_s, "s")
+                                                       : std::string("not yet inside the 2% band after 10 s");
+    std::snprintf(note, sizeof note,
+                  "(target - w)/target at the end of the 10 s run of section 5.1 with the section 4.4 gains; overshoot "
+                  "%.2f%%, %s. Open loop at 2.5 V (paper Euler, dt 0.01 s) reaches %.3g of the %.4g "
+                  "rad/s steady state Kt U/(R B + Kt Ke) in 10 s: its slow pole has tau = %.3g s.",
+                  pm.overshoot_pct, settle.c_str(), res.open_loop_paper.speed_radps.back(),
+                  double(core::motor_steady_speed_radps(rp.motor, 2.5f)), -1.0 / slow_root);
+    ReproRow r;
+    r.metric = "steady_state_error";
+    r.paper_value = 3.0;
+    r.paper_text = "< 3%";
+    r.unit = "%";
+    r.ours_value = pm.final_error_pct;
+    r.ours_text = num(pm.final_error_pct, "%");
+    r.agrees = std::fabs(pm.final_error_pct) < 3.0;
+    r.note = note;
+    res.rows.push_back(r);
+  }
+  {
+    ReproRow r;
+    r.metric = "yaw_stability";
+    r.paper_text = "Stable (no oscillation in w(t))";
+    r.unit = "crossings";
+    r.ours_value = pm.target_crossings;
+    const bool converges = std::fabs(pm.final_error_pct) < 50.0 && std::isfinite(pm.final_speed_radps);
+    const bool oscillates = pm.target_crossings >= 2;
+    r.ours_text = !converges ? "unstable" : oscillates ? "oscillates" : (pm.overshoot_pct > 0 ? "stable, overshoots once" : "stable, no overshoot");
+    r.agrees = converges && !oscillates;
+    char note[320];
+    std::snprintf(note, sizeof note,
+                  "Wheel-speed response w(t) of the section 4.4 loop: %d crossings of the target in 10 s (>= 2 would be "
+                  "an oscillation), overshoot %.2f%%. The vehicle yaw-rate response is computed when the simulator "
+                  "is available.",
+                  pm.target_crossings, pm.overshoot_pct);
+    r.note = note;
+    res.rows.push_back(r);
+  }
+  res.rows.push_back(pending_row("slip_deviation", "Negligible (preliminary)",
+                                 "pending: needs the skid-steer vehicle simulator (issue 3)"));
+  res.rows.push_back(pending_row("obstacle_avoidance", "Demonstrated",
+                                 "pending: needs the simulator with a range sensor and a reactive avoidance behaviour"));
+
+  const double lap_s = std::fabs(tw.omega_radps) > 1e-6 ? 2.0 * 3.14159265358979 / std::fabs(tw.omega_radps) : 10.0;
+  res.circle_analytic = analytic_circle(tw.vx_mps, tw.omega_radps, lap_s, 0.01);
+  res.circle_integrated = integrated_circle(tw, lap_s, 0.01);
+  return res;
+}
+
+std::vector<std::string> write_reproduction_files(const ReproduceResult& r, const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
+  std::vector<std::string> written;
+  auto path = [&](const char* name) { return (fs::path(dir) / name).string(); };
+  auto csv_motor = [&](const Trace& t, const char* name) {
+    telemetry::write_csv(path(name), {"t_s", "current_a", "speed_radps", "voltage_v"},
+                         {&t.t_s, &t.current_a, &t.speed_radps, &t.voltage_v});
+    written.push_back(path(name));
+  };
+  csv_motor(r.open_loop_paper, "motor_open_loop_2v5.csv");
+  csv_motor(r.closed_loop_paper, "motor_pid_paper_gains.csv");
+  csv_motor(r.closed_loop_tuned, "motor_pid_tuned_gains.csv");
+  csv_motor(r.full_voltage, "motor_full_voltage.csv");
+
+  telemetry::Plot current{"Motor current i(t) (Figs 9, 11)", "t (s)", "i (A)", {}, false, 720, 440};
+  current.series.push_back({"open loop, U = 2.5 V (paper Euler)", r.open_loop_paper.t_s, r.open_loop_paper.current_a});
+  current.series.push_back({"PID, paper gains", r.closed_loop_paper.t_s, r.closed_loop_paper.current_a});
+  current.series.push_back({"PID, tuned gains", r.closed_loop_tuned.t_s, r.closed_loop_tuned.current_a});
+  telemetry::write_svg(current, path("motor_current.svg"));
+  written.push_back(path("motor_current.svg"));
+
+  telemetry::Plot speed{"Motor speed w(t) (Fig 12)", "t (s)", "w (rad/s)", {}, false, 720, 440};
+  speed.series.push_back({"open loop, U = 2.5 V (paper Euler)", r.open_loop_paper.t_s, r.open_loop_paper.speed_radps});
+  speed.series.push_back({"PID, paper gains", r.closed_loop_paper.t_s, r.closed_loop_paper.speed_radps});
+  speed.series.push_back({"PID, tuned gains", r.closed_loop_tuned.t_s, r.closed_loop_tuned.speed_radps});
+  {
+    telemetry::Series target{"target", {}, {}, "#777", true};
+    target.x = {r.closed_loop_paper.t_s.front(), r.closed_loop_paper.t_s.back()};
+    target.y = {r.paper_metrics.target_radps, r.paper_metrics.target_radps};
+    speed.series.push_back(target);
+  }
+  telemetry::write_svg(speed, path("motor_speed.svg"));
+  written.push_back(path("motor_speed.svg"));
+
+  telemetry::write_csv(path("circle.csv"), {"t_s", "x_analytic_m", "y_analytic_m", "x_integrated_m", "y_integrated_m"},
+                       {&r.circle_analytic.t_s, &r.circle_analytic.x_m, &r.circle_analytic.y_m,
+                        &r.circle_integrated.x_m, &r.circle_integrated.y_m});
+  written.push_back(path("circle.csv"));
+  telemetry::Plot circle{"Circular trajectory (section 4.5)", "X (m)", "Y (m)", {}, true, 560, 560};
+  circle.series.push_back({"analytic R sin wt, R(1 - cos wt)", r.circle_analytic.x_m, r.circle_analytic.y_m});
+  circle.series.push_back({"integrate_exact, 10 ms steps", r.circle_integrated.x_m, r.circle_integrated.y_m, "", true});
+  if (!r.circle_simulated.x_m.empty())
+    circle.series.push_back({"vehicle simulator (with slip)", r.circle_simulated.x_m, r.circle_simulated.y_m});
+  telemetry::write_svg(circle, path("circle.svg"));
+  written.push_back(path("circle.svg"));
+  return written;
+}
+
+}  // namespace analysis

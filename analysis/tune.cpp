@@ -1,0 +1,94 @@
+#include "analysis/tune.h"
+
+#include <cmath>
+#include <limits>
+
+namespace analysis {
+namespace {
+
+struct Candidate {
+  double log_gain[3];  // log10 of Kp, Ki, Kd
+};
+
+core::PidGains to_gains(const Candidate& c) {
+  return core::PidGains{static_cast<core::real>(std::pow(10.0, c.log_gain[0])),
+                        static_cast<core::real>(std::pow(10.0, c.log_gain[1])),
+                        static_cast<core::real>(std::pow(10.0, c.log_gain[2]))};
+}
+
+// Cost: the 95 % time, plus steep penalties for breaking the overshoot and final-error limits and for
+// never reaching 95 %, so that any feasible candidate beats every infeasible one.
+double cost(const TuneConfig& cfg, const StepMetrics& m, const Candidate& x) {
+  const double horizon = cfg.loop.duration_s;
+  double c = m.t95_s < 0 ? 2.0 * horizon : m.t95_s;
+  if (m.overshoot_pct > cfg.max_overshoot_pct) c += 10.0 * horizon + (m.overshoot_pct - cfg.max_overshoot_pct);
+  if (std::fabs(m.final_error_pct) > cfg.max_final_error_pct)
+    c += 10.0 * horizon + std::fabs(m.final_error_pct) - cfg.max_final_error_pct;
+  // Among candidates of about equal speed prefer smaller gains (less noise amplification): a tie-breaker
+  // worth 0.1 % of the horizon per decade of Kp and of Kd.
+  c += 1e-3 * horizon * ((x.log_gain[0] + 4.0) + (x.log_gain[2] + 4.0));
+  return c;
+}
+
+}  // namespace
+
+TuneResult tune_motor_pid(const TuneConfig& cfg) {
+  TuneResult result;
+  int evals = 0;
+  auto evaluate = [&](const core::PidGains& g) {
+    ClosedLoopConfig loop = cfg.loop;
+    loop.gains = g;
+    ++evals;
+    return step_metrics(simulate_closed_loop(loop), loop.target_radps);
+  };
+  result.start_metrics = evaluate(cfg.loop.gains);
+  result.lower_bound_t95_s = min_t95_at_full_voltage_s(cfg.loop.motor, cfg.loop.target_radps, cfg.loop.supply_v);
+
+  // Starts: the given gains and a spread of proportional-dominant guesses (log10 space).
+  const double floor_log = -4.0;
+  auto safe_log = [&](double g) { return g > 0 ? std::log10(g) : floor_log; };
+  const Candidate starts[] = {
+      {{safe_log(cfg.loop.gains.kp), safe_log(cfg.loop.gains.ki), safe_log(cfg.loop.gains.kd)}},
+      {{0.0, 0.0, -2.0}},
+      {{1.0, 0.5, -1.0}},
+      {{2.0, 1.0, -3.0}},
+  };
+  double best_cost = std::numeric_limits<double>::infinity();
+  Candidate best = starts[0];
+  StepMetrics best_metrics = result.start_metrics;
+  const int per_start = cfg.max_evaluations / int(sizeof(starts) / sizeof(starts[0]));
+  for (const Candidate& start : starts) {
+    Candidate x = start;
+    StepMetrics mx = evaluate(to_gains(x));
+    double cx = cost(cfg, mx, x);
+    double step = 0.5;  // decades
+    int budget = per_start;
+    while (step > 0.01 && budget > 0) {
+      bool improved = false;
+      for (int dim = 0; dim < 3 && budget > 0; ++dim) {
+        for (double sign : {+1.0, -1.0}) {
+          Candidate y = x;
+          y.log_gain[dim] = std::fmax(floor_log, std::fmin(4.0, y.log_gain[dim] + sign * step));
+          const StepMetrics my = evaluate(to_gains(y));
+          --budget;
+          const double cy = cost(cfg, my, y);
+          if (cy < cx) {
+            x = y, mx = my, cx = cy;
+            improved = true;
+            break;
+          }
+        }
+      }
+      if (!improved) step *= 0.5;
+    }
+    if (cx < best_cost) best_cost = cx, best = x, best_metrics = mx;
+  }
+  result.gains = to_gains(best);
+  result.metrics = best_metrics;
+  result.evaluations = evals;
+  result.feasible = best_metrics.t95_s >= 0 && best_metrics.overshoot_pct <= cfg.max_overshoot_pct &&
+                    std::fabs(best_metrics.final_error_pct) <= cfg.max_final_error_pct;
+  return result;
+}
+
+}  // namespace analysis
