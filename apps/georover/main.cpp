@@ -12,6 +12,14 @@ int main(int argc, char** argv) {
   georover_cli::register_kinematics(app, &exit_code);
   georover_cli::register_tune(app, &exit_code);
   georover_cli::register_sim(app, &exit_code);
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) known |= sub->get_name() == argv[1];
+    if (!known) {
+      std::cerr << "georover: unknown subcommand '" << argv[1] << "' (see --help)\n";
+      return georover_cli::kExitBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,80 @@
+// Tests of analysis/reproduce: every Table 2 row is present and computed, and files are written.
+#include "analysis/reproduce.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+namespace {
+
+std::map<std::string, analysis::ReproRow> by_metric(const analysis::ReproduceResult& r) {
+  std::map<std::string, analysis::ReproRow> m;
+  for (const auto& row : r.rows) m[row.metric] = row;
+  return m;
+}
+
+// Tests that the rows are the eight metrics of Table 2 and the kinematic ones agree with the paper.
+TEST(Reproduce, RowsAndKinematics) {
+  const analysis::ReproduceResult r = analysis::reproduce({});
+  const auto m = by_metric(r);
+  for (const char* name : {"linear_velocity", "angular_velocity", "turning_radius", "speed_response_time",
+                           "steady_state_error", "yaw_stability", "slip_deviation", "obstacle_avoidance"})
+    ASSERT_EQ(m.count(name), 1u) << name;
+  EXPECT_NEAR(*m.at("linear_velocity").ours_value, 0.825, 1e-6);
+  EXPECT_NEAR(*m.at("angular_velocity").ours_value, 0.625, 1e-6);
+  EXPECT_NEAR(*m.at("turning_radius").ours_value, 1.32, 1e-5);
+  EXPECT_TRUE(*m.at("turning_radius").agrees);
+  for (const auto& row : r.rows) EXPECT_FALSE(row.note.empty()) << row.metric;
+}
+
+// Tests that the speed response row reports the simulated t95, not the paper's claim.
+TEST(Reproduce, SpeedResponseIsSimulated) {
+  const analysis::ReproduceResult r = analysis::reproduce({});
+  const auto row = by_metric(r).at("speed_response_time");
+  ASSERT_TRUE(row.ours_value.has_value());
+  EXPECT_NEAR(*row.ours_value, r.paper_metrics.t95_s, 1e-12);
+  EXPECT_GT(*row.ours_value, 1.0);
+  EXPECT_FALSE(*row.agrees);
+  EXPECT_NE(row.note.find("lower bound"), std::string::npos);
+}
+
+// Tests that the analytic and integrated circles coincide and close after one lap.
+TEST(Reproduce, CirclesCoincide) {
+  const analysis::ReproduceResult r = analysis::reproduce({});
+  ASSERT_EQ(r.circle_analytic.x_m.size(), r.circle_integrated.x_m.size());
+  double worst = 0;
+  for (size_t k = 0; k < r.circle_analytic.x_m.size(); ++k)
+    worst = std::fmax(worst, std::hypot(r.circle_analytic.x_m[k] - r.circle_integrated.x_m[k],
+                                        r.circle_analytic.y_m[k] - r.circle_integrated.y_m[k]));
+  EXPECT_LT(worst, 2e-3);  // float accumulation over ~1000 steps of a 8.3 m lap
+  EXPECT_NEAR(r.circle_analytic.x_m.back(), 0.0, 0.01);
+}
+
+// Tests that --out files are written with data rows.
+TEST(Reproduce, WritesFiles) {
+  const analysis::ReproduceResult r = analysis::reproduce({});
+  const std::string dir = ::testing::TempDir() + "/georover_repro";
+  const auto files = analysis::write_reproduction_files(r, dir);
+  EXPECT_GE(files.size(), 7u);
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    ASSERT_TRUE(in.good()) << f;
+    std::string first;
+    std::getline(in, first);
+    EXPECT_FALSE(first.empty()) << f;
+  }
+  std::ifstream csv(dir + "/motor_open_loop_2v5.csv");
+  int lines = 0;
+  for (std::string s; std::getline(csv, s);) ++lines;
+  EXPECT_EQ(lines, 1 + 1001);
+}
+
+// Tests that an unwritable output directory is a clear error.
+TEST(Reproduce, UnwritableDirectoryThrows) {
+  const analysis::ReproduceResult r = analysis::reproduce({});
+  EXPECT_THROW(analysis::write_reproduction_files(r, "/proc/georover-cannot-write"), std::runtime_error);
+}
+
+}  // namespace
