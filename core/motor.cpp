@@ -24,58 +24,81 @@ MotorState motor_step_rk4(const MotorParams& p, const MotorState& s, real u, rea
       s.speed_radps + w * (k1.domega_dt_radps2 + 2.0f * k2.domega_dt_radps2 + 2.0f * k3.domega_dt_radps2 + k4.domega_dt_radps2)};
 }
 
+namespace {
+
+// A 2×2 matrix for the one-off set-up in motor_discretize (`double`: 64-bit on the host, 32-bit on the
+// AVR, where it equals real).
+struct Mat2 {
+  double m[2][2];
+};
+
+Mat2 mat_mul(const Mat2& a, const Mat2& b) {
+  Mat2 r{};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) r.m[i][j] = a.m[i][0] * b.m[0][j] + a.m[i][1] * b.m[1][j];
+  return r;
+}
+
+// a · scale + diag · I
+Mat2 mat_scaled_plus_diag(const Mat2& a, double scale, double diag) {
+  Mat2 r{};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2; ++j) r.m[i][j] = a.m[i][j] * scale + (i == j ? diag : 0.0);
+  return r;
+}
+
+double abs_d(double x) { return x < 0 ? -x : x; }
+
+}  // namespace
+
 MotorDiscrete motor_discretize(const MotorParams& p, real dt_s) {
-  // Set-up runs once, so it uses `double` (64-bit on the host, 32-bit on the AVR, where it equals real).
-  const double a11 = -double(p.resistance_ohm) / p.inductance_h;
-  const double a12 = -double(p.back_emf_vs_per_rad) / p.inductance_h;
-  const double a21 = double(p.torque_nm_per_a) / p.inertia_kgm2;
-  const double a22 = -double(p.viscous_nms_per_rad) / p.inertia_kgm2;
-  const double h = dt_s;
-  // e^{Ah} for a 2×2 matrix: e^{sh} [c I + S (A − sI)], s = tr/2, q² = s² − det.
-  const double s = 0.5 * (a11 + a22);
-  const double det = a11 * a22 - a12 * a21;
-  const double q2 = s * s - det;
-  double c, sh_over_q;
-  if (q2 > 1e-12) {
-    const double q = sqrt(q2);
-    c = cosh(q * h);
-    sh_over_q = sinh(q * h) / q;
-  } else if (q2 < -1e-12) {
-    const double q = sqrt(-q2);
-    c = cos(q * h);
-    sh_over_q = sin(q * h) / q;
-  } else {
-    c = 1.0;
-    sh_over_q = h;
-  }
-  const double e = exp(s * h);
-  const double f11 = e * (c + sh_over_q * (a11 - s));
-  const double f12 = e * sh_over_q * a12;
-  const double f21 = e * sh_over_q * a21;
-  const double f22 = e * (c + sh_over_q * (a22 - s));
-  // Γ = A⁻¹ (Φ − I) Bᵤ with Bᵤ = diag(1/L, −1/J).
-  const double g11 = f11 - 1.0, g22 = f22 - 1.0;
-  const double m11 = (a22 * g11 - a12 * f21) / det;
-  const double m12 = (a22 * f12 - a12 * g22) / det;
-  const double m21 = (-a21 * g11 + a11 * f21) / det;
-  const double m22 = (-a21 * f12 + a11 * g22) / det;
   MotorDiscrete d{};
-  d.phi[0][0] = real(f11);
-  d.phi[0][1] = real(f12);
-  d.phi[1][0] = real(f21);
-  d.phi[1][1] = real(f22);
-  d.gamma[0][0] = real(m11 / p.inductance_h);
-  d.gamma[1][0] = real(m21 / p.inductance_h);
-  d.gamma[0][1] = real(-m12 / p.inertia_kgm2);
-  d.gamma[1][1] = real(-m22 / p.inertia_kgm2);
+  d.phi[0][0] = 1.0f;
+  d.phi[1][1] = 1.0f;
   d.dt_s = dt_s;
+  if (!is_finite(dt_s) || !(dt_s > 0)) return d;  // Φ = I, Γ = 0: holds the state
+
+  const Mat2 a{{{-double(p.resistance_ohm) / p.inductance_h, -double(p.back_emf_vs_per_rad) / p.inductance_h},
+                {double(p.torque_nm_per_a) / p.inertia_kgm2, -double(p.viscous_nms_per_rad) / p.inertia_kgm2}}};
+  // Ψ(h) = ∫₀ʰ e^{Aτ} dτ gives both matrices without a difference of nearly equal numbers:
+  // Φ − I = A Ψ and Γ = Ψ Bᵤ with Bᵤ = diag(1/L, −1/J). Scaling and squaring: a Taylor series for
+  // Ψ(h/2ⁿ) with ‖A‖ h/2ⁿ ≤ 1/2, then n doublings Ψ(2h) = Ψ(h) (2I + A Ψ(h)). Unlike e^{sh}·cosh(qh),
+  // nothing here overflows for a stiff motor or a long step.
+  const double row0 = abs_d(a.m[0][0]) + abs_d(a.m[0][1]);
+  const double row1 = abs_d(a.m[1][0]) + abs_d(a.m[1][1]);
+  const double norm = row0 > row1 ? row0 : row1;  // ‖A‖∞
+  double h = dt_s;
+  int doublings = 0;
+  while (norm * h > 0.5 && doublings < 200) {
+    h *= 0.5;
+    ++doublings;
+  }
+  // Σ_{k=0}^{12} (A h)^k / (k+1)!, by Horner; the remainder is below 0.5¹³/14! ≈ 1e-15.
+  Mat2 series{{{1.0, 0.0}, {0.0, 1.0}}};
+  for (int k = 12; k >= 1; --k) series = mat_scaled_plus_diag(mat_mul(a, series), h / (k + 1), 1.0);
+  Mat2 psi = mat_scaled_plus_diag(series, h, 0.0);
+  for (int n = 0; n < doublings; ++n) psi = mat_mul(psi, mat_scaled_plus_diag(mat_mul(a, psi), 1.0, 2.0));
+
+  const Mat2 dphi = mat_mul(a, psi);
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) {
+      d.phi_minus_identity[i][j] = real(dphi.m[i][j]);
+      d.phi[i][j] = real(dphi.m[i][j] + (i == j ? 1.0 : 0.0));
+    }
+    d.gamma[i][0] = real(psi.m[i][0] / p.inductance_h);
+    d.gamma[i][1] = real(-psi.m[i][1] / p.inertia_kgm2);
+  }
   return d;
 }
 
 MotorState motor_step(const MotorDiscrete& d, const MotorState& s, real voltage_v, real load_torque_nm) {
-  return MotorState{
-      d.phi[0][0] * s.current_a + d.phi[0][1] * s.speed_radps + d.gamma[0][0] * voltage_v + d.gamma[0][1] * load_torque_nm,
-      d.phi[1][0] * s.current_a + d.phi[1][1] * s.speed_radps + d.gamma[1][0] * voltage_v + d.gamma[1][1] * load_torque_nm};
+  // Increment form: the change per step is small against the state at a short step, so it is summed
+  // separately and added once.
+  const real di = d.phi_minus_identity[0][0] * s.current_a + d.phi_minus_identity[0][1] * s.speed_radps +
+                  d.gamma[0][0] * voltage_v + d.gamma[0][1] * load_torque_nm;
+  const real dw = d.phi_minus_identity[1][0] * s.current_a + d.phi_minus_identity[1][1] * s.speed_radps +
+                  d.gamma[1][0] * voltage_v + d.gamma[1][1] * load_torque_nm;
+  return MotorState{s.current_a + di, s.speed_radps + dw};
 }
 
 real motor_steady_speed_radps(const MotorParams& p, real voltage_v) {

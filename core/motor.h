@@ -35,12 +35,19 @@ struct MotorDiscrete {
   real phi[2][2];    ///< state transition e^{A dt} (current, speed)
   real gamma[2][2];  ///< input matrix: columns are voltage (V) and load torque (N·m)
   real dt_s;         ///< the step it was built for (s)
+  /// Φ − I, computed directly rather than as phi − 1: at a small step Φ's diagonal is within 1e-5 of 1,
+  /// and a float `phi` keeps only a few digits of the change. motor_step uses this, x⁺ = x + (Φ−I)x + Γu.
+  real phi_minus_identity[2][2];
 };
 
-/// Builds Φ and Γ for params p and step dt_s (> 0). Precondition: validate(p) == kOk.
+/// Builds Φ and Γ for params p and step dt_s (s). Precondition: validate(p) == kOk. Any step (however
+/// long, however stiff the motor) gives finite matrices. A dt_s ≤ 0 or not finite gives Φ = I, Γ = 0
+/// (the state is held).
 MotorDiscrete motor_discretize(const MotorParams& p, real dt_s);
 
-/// One exact step of length d.dt_s.
+/// One exact step of length d.dt_s. The state is float: once a step's change is below half an ulp of
+/// the speed the state stops moving, so a run settles within about ulp(ω)/(2 |λ_slow| dt) of ω_ss
+/// (λ_slow = −0.12 1/s for §5.1: 8e-3 rad/s, 0.04 %, at dt = 1 ms; ten times that at 0.1 ms).
 MotorState motor_step(const MotorDiscrete& d, const MotorState& s, real voltage_v, real load_torque_nm);
 
 /// Steady-state speed for a constant voltage and no load: ω_ss = Kt U / (R B + Kt Ke) (rad/s).

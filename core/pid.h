@@ -31,7 +31,8 @@ constexpr PidConfig paper_pid_config(real output_limit) {
   return PidConfig{PidGains{0.5f, 0.1f, 0.05f}, -output_limit, output_limit, 0.0f};
 }
 
-/// A PID controller. Not thread-safe; no allocation; valid after construction.
+/// A PID controller. Not thread-safe; no allocation; valid after construction (limits with min ≥ max
+/// become ±1, a filter constant that is not finite and > 0 becomes 0, and gains that are not all finite become 0).
 class Pid {
  public:
   enum class Mode : uint8_t { kManual, kAuto };
@@ -39,10 +40,16 @@ class Pid {
   explicit Pid(const PidConfig& config = PidConfig{PidGains{0, 0, 0}, -1, 1, 0});
 
   /// Changes gains while running; the output does not jump (the integral keeps its value in output units).
-  void set_gains(const PidGains& gains) { config_.gains = gains; }
+  /// Gains that are not all finite are ignored.
+  void set_gains(const PidGains& gains) {
+    if (is_finite(gains.kp) && is_finite(gains.ki) && is_finite(gains.kd)) config_.gains = gains;
+  }
   /// Changes the output limits and clamps the integral and the last output into them. Ignored unless min < max.
   void set_output_limits(real output_min, real output_max);
-  void set_derivative_filter(real tau_s) { config_.derivative_filter_tau_s = tau_s < 0 ? 0 : tau_s; }
+  /// Sets the derivative filter's time constant (s); a value that is not finite and > 0 means unfiltered.
+  void set_derivative_filter(real tau_s) {
+    config_.derivative_filter_tau_s = is_finite(tau_s) && tau_s > 0 ? tau_s : 0;
+  }
 
   /// Switches mode. Going MANUAL → AUTO is bumpless: the integral is set to the output that was being
   /// applied (`manual_output`, clamped) and the derivative memory to the current measurement.
@@ -62,9 +69,15 @@ class Pid {
   real output() const { return output_; }      ///< last output (output units)
 
  private:
+  void accumulate_integral(real increment);
+
   PidConfig config_;
   Mode mode_ = Mode::kAuto;
   real integral_ = 0;          // Σ Ki e dt, in output units
+  // Low-order part of the integral lost to rounding (compensated sum). Without it the float integral stops
+  // moving once Ki e dt falls below half an ulp of the integral, leaving a steady error (6e-4 rad/s for
+  // the §4.4 gains at 1 kHz).
+  real integral_residual_ = 0;
   real last_measurement_ = 0;  // for derivative on measurement
   real derivative_ = 0;        // filtered −dmeasurement/dt
   real output_ = 0;
