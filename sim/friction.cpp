@@ -1,0 +1,35 @@
+#include "sim/friction.h"
+
+#include <limits>
+
+namespace sim {
+namespace {
+bool positive(double x) { return std::isfinite(x) && x > 0.0; }
+}  // namespace
+
+std::string validate(const FrictionParams& p) {
+  if (!positive(p.regularisation_mps)) return "friction.regularisation_mps must be finite and > 0";
+  if (!positive(p.lateral_ratio)) return "friction.lateral_ratio must be finite and > 0";
+  if (!positive(p.rolling_regularisation_mps)) return "friction.rolling_regularisation_mps must be finite and > 0";
+  return "";
+}
+
+Force2 contact_force(double mu, double normal_n, double lateral_ratio, double eps_mps, double slip_x_mps,
+                     double slip_y_mps) {
+  const ContactDamping d = contact_damping(mu, normal_n, lateral_ratio, eps_mps, slip_x_mps, slip_y_mps);
+  return Force2{-d.x_nspm * slip_x_mps, -d.y_nspm * slip_y_mps};
+}
+
+double rolling_resistance_torque_nm(double crr, double normal_n, double wheel_radius_m, double wheel_speed_radps,
+                                    double eps_mps) {
+  if (!(normal_n > 0.0)) return 0.0;
+  return crr * normal_n * wheel_radius_m * smooth_sign(wheel_radius_m * wheel_speed_radps, eps_mps);
+}
+
+double creep_speed_mps(double load_ratio, double eps_mps) {
+  if (!(load_ratio > 0.0)) return 0.0;
+  if (load_ratio >= 1.0) return std::numeric_limits<double>::infinity();
+  return eps_mps * load_ratio / std::sqrt(1.0 - load_ratio * load_ratio);
+}
+
+}  // namespace sim

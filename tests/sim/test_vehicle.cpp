@@ -1,0 +1,363 @@
+// Tests of sim/vehicle: rest, straight driving, battery sag, sliding and holding on slopes, tipping on a
+// cross slope, load transfer, stability of the integrator for the stiff friction, and determinism.
+// Expectations are derived by hand in the comments (docs/vehicle-model.md has the same derivations).
+#include "sim/vehicle.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/speed_loop.h"
+
+namespace {
+
+constexpr double kG = 9.80665;
+constexpr double kDeg = M_PI / 180.0;
+
+sim::VehicleInput held() {
+  sim::VehicleInput in;
+  in.hold = {true, true, true, true};
+  return in;
+}
+
+sim::VehicleInput volts(double left, double right) {
+  sim::VehicleInput in;
+  in.voltage_v = {left, left, right, right};
+  return in;
+}
+
+// Tests that at rest on flat ground the loads are Mg/4, the accelerometer reads +g on z, the margin is
+// the hand value atan(a/h)·a·Mg = 10.2195 N·m, and nothing moves without input.
+TEST(Vehicle, RestOnFlatGround) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  sim::Vehicle v(sim::VehicleParams{}, flat);
+  for (int k = 0; k < 1000; ++k) v.step(sim::VehicleInput{});
+  const sim::VehicleState& s = v.state();
+  for (double n : s.normal_n) EXPECT_NEAR(n, 15.0 * kG / 4, 1e-9);
+  EXPECT_NEAR(s.specific_force_B_mps2[0], 0.0, 1e-12);
+  EXPECT_NEAR(s.specific_force_B_mps2[1], 0.0, 1e-12);
+  EXPECT_NEAR(s.specific_force_B_mps2[2], kG, 1e-12);
+  // (Table 1 is stored in single precision, hence the 1e-6 relative tolerance.)
+  EXPECT_NEAR(s.stability_margin_nm, std::atan(0.10 / 0.12) * 0.10 * 15.0 * kG, 1e-5);
+  EXPECT_EQ(s.x_m, 0.0);
+  EXPECT_EQ(s.y_m, 0.0);
+  EXPECT_FALSE(s.tipped_over);
+  EXPECT_NEAR(s.time_s, 1.0, 1e-9);
+}
+
+// Tests that a straight run at 12 rad/s per side reaches v = R ω = 0.9 m/s, keeps straight, and that the
+// steady motor current is what rolling resistance and viscous friction need:
+// i = (C_rr N R / G + B G ω)/Kt = (0.02·36.775·0.075/50 + 2e-6·600)/0.012 = 0.1919 A.
+TEST(Vehicle, StraightRunReachesCommandedSpeed) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  sim::Vehicle v(sim::VehicleParams{}, flat);
+  sim::SpeedLoop loop;
+  for (int k = 0; k < 3000; ++k) v.step(loop.update(sim::side_setpoints(12, 12), v.state(), 1e-3));
+  // The launch is traction-limited: the wheels spin ahead of the body, so the encoders already read more
+  // distance than was driven (wheel odometry overestimates a hard start).
+  const double spin_m = v.state().wheel_angle_rad[0] * 0.075 - v.state().x_m;
+  EXPECT_GT(spin_m, 0.01);
+  const double angle0 = v.state().wheel_angle_rad[0], x0 = v.state().x_m;
+  for (int k = 0; k < 1000; ++k) v.step(loop.update(sim::side_setpoints(12, 12), v.state(), 1e-3));
+  const sim::VehicleState& s = v.state();
+  EXPECT_NEAR(s.vx_mps, 0.075 * 12.0, 1e-4);
+  for (double w : s.wheel_speed_radps) EXPECT_NEAR(w, 12.0, 1e-3);
+  EXPECT_NEAR(s.vy_mps, 0.0, 1e-9);
+  EXPECT_NEAR(s.omega_radps, 0.0, 1e-9);
+  EXPECT_NEAR(s.y_m, 0.0, 1e-6);
+  EXPECT_NEAR(s.yaw_rad, 0.0, 1e-9);
+  const double n = 15.0 * kG / 4;
+  const double i_expected = (0.02 * n * 0.075 / 50.0 + 2e-6 * 600.0) / 0.012;
+  for (double i : s.motor_current_a) EXPECT_NEAR(i, i_expected, 2e-3);
+  // In cruise the slip is ~1e-12 m/s: the encoder increment is the distance over R.
+  EXPECT_NEAR((s.wheel_angle_rad[0] - angle0) * 0.075, s.x_m - x0, 1e-6);
+  // Accelerometer truth in cruise: no horizontal specific force.
+  EXPECT_NEAR(s.specific_force_B_mps2[0], 0.0, 1e-6);
+}
+
+// Tests that the battery's SoC falls and the bus sags by R_int·I during a full-voltage launch (high
+// current, little back-EMF in the first 50 ms), and that the SoC integrates the bus current.
+TEST(Vehicle, BatteryDrainsAndSags) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  sim::VehicleParams p;
+  sim::Vehicle v(p, flat, 0, 0, 0, 0.8);
+  for (int k = 0; k < 50; ++k) v.step(volts(14.0, 14.0));
+  const sim::VehicleState& s = v.state();
+  EXPECT_LT(s.soc, 0.8);
+  EXPECT_GT(s.bus_current_a, 10.0);
+  const double ocv = sim::battery_ocv_v(p.battery, s.soc);
+  // The step's bus voltage comes from the previous step's power; over a step the current changes little.
+  EXPECT_LT(s.bus_voltage_v, ocv - 0.5);
+  EXPECT_NEAR(s.bus_voltage_v, ocv - p.battery.internal_resistance_ohm * s.bus_current_a, 0.05);
+  // The saturated terminal voltage is the bus voltage, not the 14 V commanded.
+  EXPECT_DOUBLE_EQ(s.motor_voltage_v[0], s.bus_voltage_v);
+  // Charge balance: ΔSoC · 3600 · C = ∫ I dt (within the 1-step lag).
+  sim::Vehicle w(p, flat, 0, 0, 0, 0.8);
+  double charge = 0;
+  for (int k = 0; k < 2000; ++k) {
+    w.step(volts(10.0, 10.0));
+    charge += w.state().bus_current_a * 1e-3;
+  }
+  EXPECT_NEAR((0.8 - w.state().soc) * 3600.0 * p.battery.capacity_ah, charge, 1e-9);
+}
+
+// Tests sliding on a slope steeper than the friction angle (tan 30° = 0.577 > μ = 0.5) with the wheels
+// held: the acceleration down the slope is g (sin θ − μ cos θ) = 0.6569 m/s². It is the small difference
+// of gravity (4.90 m/s²) and friction (4.25 m/s²); the frozen-damping step overestimates the friction by
+// about h·a/|s| ≈ 5e-4 relative, so 1% of the net value is allowed.
+TEST(Vehicle, SlidesDownSlopeSteeperThanFrictionAngle) {
+  const double theta = 30.0 * kDeg;
+  const sim::PlaneGround slope(0.5, 0.02, std::tan(theta), 0.0);
+  sim::Vehicle v(sim::VehicleParams{}, slope);
+  for (int k = 0; k < 1000; ++k) v.step(held());
+  const double v1 = v.state().vx_mps;
+  for (int k = 0; k < 1000; ++k) v.step(held());
+  const double accel = (v.state().vx_mps - v1) / 1.0;
+  const double expected = -kG * (std::sin(theta) - 0.5 * std::cos(theta));
+  EXPECT_NEAR(accel, expected, 0.01 * std::fabs(expected));
+  EXPECT_LT(v.state().x_m, -0.5);
+  for (double w : v.state().wheel_speed_radps) EXPECT_EQ(w, 0.0);
+  // Pitch: nose up is negative in REP 103.
+  EXPECT_NEAR(sim::pitch_rad(v.state()), -theta, 1e-12);
+}
+
+// Tests that on a gentler slope (tan 20° = 0.364 < μ = 0.5) the held robot holds: it only creeps at the
+// regularisation's creep speed ε r/√(1 − r²), r = tan θ/μ (1.06 mm/s for ε = 1 mm/s), orders of magnitude
+// below the sliding case.
+TEST(Vehicle, HoldsOnSlopeGentlerThanFrictionAngle) {
+  const double theta = 20.0 * kDeg;
+  const sim::PlaneGround slope(0.5, 0.02, std::tan(theta), 0.0);
+  const sim::VehicleParams p;
+  sim::Vehicle v(p, slope);
+  for (int k = 0; k < 5000; ++k) v.step(held());
+  const double r = std::tan(theta) / 0.5;
+  const double creep = p.friction.regularisation_mps * r / std::sqrt(1 - r * r);
+  EXPECT_NEAR(v.state().vx_mps, -creep, 0.02 * creep);
+  EXPECT_GT(v.state().x_m, -0.006);  // < 6 mm in 5 s
+  EXPECT_FALSE(v.state().tipped_over);
+}
+
+// Tests that with unpowered (shorted) motors the robot rolls down a 10° slope at the speed where gravity
+// balances back-EMF braking, viscous friction and rolling resistance, per wheel:
+// (M g sin θ /4) R − C_rr N R = G² (Kt Ke / R_m + B) ω.
+TEST(Vehicle, RollsDownSlopeAgainstBackEmfBraking) {
+  const double theta = 10.0 * kDeg;
+  const sim::PlaneGround slope(0.8, 0.02, std::tan(theta), 0.0);
+  sim::Vehicle v(sim::VehicleParams{}, slope);
+  for (int k = 0; k < 3000; ++k) v.step(sim::VehicleInput{});
+  const double n = 15.0 * kG * std::cos(theta) / 4;
+  const double drive = 15.0 * kG * std::sin(theta) / 4 * 0.075;
+  const double damping = 2500.0 * (0.012 * 0.012 / 1.5 + 2e-6);
+  // Fixed point with the smoothed sign of the rolling resistance (rim speed ≫ ε_r, correction < 0.3%).
+  double w = 0;
+  for (int it = 0; it < 50; ++it) {
+    const double rim = 0.075 * w;
+    w = -(drive - 0.02 * n * 0.075 * std::fabs(rim) / std::sqrt(rim * rim + 1e-4)) / damping;
+  }
+  for (double ws : v.state().wheel_speed_radps) EXPECT_NEAR(ws, w, 2e-3 * std::fabs(w));
+  EXPECT_NEAR(v.state().vx_mps, 0.075 * w, 2e-3 * std::fabs(0.075 * w));
+}
+
+// Tests that a CoG far enough off-centre toward the downhill side of a 30° cross slope tips the robot
+// while the centred CoG does not. Critical offset: the centre of pressure y_c − h tan φ reaches −b, so
+// y_c* = −0.12 + 0.12 tan 30° = −0.0507 m.
+TEST(Vehicle, TipsOnCrossSlopeWithOffsetCog) {
+  const double phi = 30.0 * kDeg;
+  const sim::PlaneGround cross(0.8, 0.02, 0.0, std::tan(phi));  // left side uphill
+  const double critical = -0.12 + 0.12 * std::tan(phi);
+  EXPECT_NEAR(critical, -0.0507, 1e-4);
+  for (double yc : {0.0, critical + 0.005, critical - 0.005, -0.08}) {
+    sim::VehicleParams p;
+    p.cog_offset_y_m = yc;
+    sim::Vehicle v(p, cross);
+    for (int k = 0; k < 100; ++k) v.step(held());
+    const bool should_tip = yc < critical;
+    EXPECT_EQ(v.state().tipped_over, should_tip) << yc;
+    if (should_tip) {
+      EXPECT_LT(v.state().stability_margin_nm, 0.0);
+      EXPECT_EQ(v.state().critical_edge, 0);  // the right (downhill) side
+      // Frozen after tipping: the pose no longer changes whatever the command.
+      const double x = v.state().x_m, y = v.state().y_m;
+      for (int k = 0; k < 100; ++k) v.step(volts(12, 12));
+      EXPECT_EQ(v.state().x_m, x);
+      EXPECT_EQ(v.state().y_m, y);
+      EXPECT_TRUE(v.state().tipped_over);
+    } else {
+      EXPECT_GT(v.state().stability_margin_nm, 0.0);
+    }
+  }
+  // The centred CoG's margin is the hand value (π/4 − φ)·√(b²+h²)·sin(π/4 − φ)·Mg = 1.6915 N·m, and the
+  // roll angle is the slope.
+  sim::Vehicle centred(sim::VehicleParams{}, cross);
+  centred.step(held());
+  EXPECT_NEAR(centred.state().stability_margin_nm,
+              (M_PI / 4 - phi) * std::hypot(0.12, 0.12) * std::sin(M_PI / 4 - phi) * 15.0 * kG, 1e-6);
+  EXPECT_NEAR(sim::roll_rad(centred.state()), phi, 1e-12);
+}
+
+// Tests longitudinal load transfer during a full-voltage launch: the rear wheels carry more, the total
+// stays M g, and the difference matches the filtered acceleration: ΔN per wheel = M a h /(4a).
+TEST(Vehicle, LaunchTransfersLoadToTheRear) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  sim::Vehicle v(sim::VehicleParams{}, flat);
+  for (int k = 0; k < 99; ++k) v.step(volts(12, 12));
+  const double a = v.state().cog_accel_filtered_mps2[0];  // what the next step's loads use
+  v.step(volts(12, 12));
+  const sim::VehicleState& s = v.state();
+  EXPECT_GT(s.normal_n[1], s.normal_n[0] + 1.0);
+  EXPECT_NEAR(s.normal_n[0] + s.normal_n[1] + s.normal_n[2] + s.normal_n[3], 15.0 * kG, 1e-9);
+  EXPECT_GT(a, 1.0);
+  EXPECT_NEAR(s.normal_n[1] - s.normal_n[0], 2 * 15.0 * a * 0.12 / (4 * 0.10), 1e-5);
+}
+
+// Tests that a payload adds to the loads and to the box yaw inertia M (L² + W²)/12.
+TEST(Vehicle, PayloadAddsMass) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  sim::VehicleParams p;
+  p.payload_mass_kg = 5.0;
+  sim::Vehicle v(p, flat);
+  v.step(sim::VehicleInput{});
+  EXPECT_DOUBLE_EQ(v.total_mass_kg(), 20.0);
+  EXPECT_NEAR(v.yaw_inertia_cog_kgm2(), 20.0 * (0.35 * 0.35 + 0.25 * 0.25) / 12.0, 1e-6);
+  for (double n : v.state().normal_n) EXPECT_NEAR(n, 20.0 * kG / 4, 1e-9);
+}
+
+// Tests that roll and pitch follow the plane when heading across a slope: facing +y on a plane rising
+// along +x, the left side (−x) is low, so roll = −atan(grade) and pitch = 0.
+TEST(Vehicle, AttitudeFollowsPlane) {
+  const sim::PlaneGround slope(0.8, 0.02, 0.2, 0.0);
+  sim::Vehicle v(sim::VehicleParams{}, slope, 1.0, 2.0, M_PI / 2);
+  v.step(held());
+  EXPECT_NEAR(v.state().grade_left, -0.2, 1e-12);
+  EXPECT_NEAR(v.state().grade_forward, 0.0, 1e-12);
+  EXPECT_NEAR(sim::roll_rad(v.state()), -std::atan(0.2), 1e-12);
+  EXPECT_NEAR(sim::pitch_rad(v.state()), 0.0, 1e-12);
+  EXPECT_NEAR(v.state().z_m, 0.2, 1e-12);  // height of the plane under (1, 2)
+}
+
+// Tests that rotation_WB is orthonormal and equals Rz(ψ) Ry(pitch) Rx(roll) on a doubly tilted plane.
+TEST(Vehicle, RotationMatchesEulerAngles) {
+  const sim::PlaneGround slope(0.8, 0.02, 0.15, -0.25);
+  sim::Vehicle v(sim::VehicleParams{}, slope, 0.0, 0.0, 0.7);
+  for (int k = 0; k < 2000; ++k) v.step(held());  // settle into the (sub-mm/s) steady creep
+  const Eigen::Matrix3d r = sim::rotation_WB(v.state());
+  EXPECT_LT((r.transpose() * r - Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(r.determinant(), 1.0, 1e-12);
+  const double yaw = v.state().yaw_rad, pitch = sim::pitch_rad(v.state()), roll = sim::roll_rad(v.state());
+  const Eigen::Matrix3d euler = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+  EXPECT_LT((r - euler).norm(), 1e-12);
+  // The body z axis is the ground normal (−g_x, −g_y, 1)/‖·‖ in W.
+  EXPECT_LT((r.col(2) - Eigen::Vector3d(-0.15, 0.25, 1.0).normalized()).norm(), 1e-12);
+  // The gravity in the body frame is what the accelerometer reads when parked, negated.
+  const Eigen::Vector3d g_b = r.transpose() * Eigen::Vector3d(0, 0, -kG);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(v.state().specific_force_B_mps2[k], -g_b(k), 1e-6);
+}
+
+// Tests unconditional stability for the stiff friction: from a violent initial state (body sliding and
+// spinning, wheels spinning against it) with the motors shorted, the kinetic energy never increases
+// from one step to the next, at 1 kHz and at a 20 ms step — where explicit Euler's stiffness number
+// h·(μN/ε)(R²/J + 4/M) is about 400 (it needs h·λ < 2).
+TEST(Vehicle, IntegratorIsDissipativeAtAnyStep) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  const sim::VehicleParams p;
+  sim::Vehicle probe(p, flat);
+  const double lambda = 0.8 * 15.0 * kG / 4 / p.friction.regularisation_mps *
+                        (0.075 * 0.075 / probe.wheel_side_inertia_kgm2() + 4.0 / 15.0);
+  EXPECT_GT(1e-3 * lambda, 15.0);  // explicit Euler at 1 kHz would diverge
+  for (double dt : {1e-3, 20e-3}) {
+    sim::Vehicle v(p, flat);
+    sim::VehicleState& s = v.mutable_state();
+    s.vx_mps = 1.2;
+    s.vy_mps = -0.4;
+    s.omega_radps = 3.0;
+    s.wheel_speed_radps = {18.0, -7.0, 0.0, 25.0};
+    double e_prev = v.kinetic_energy_j();
+    int increases = 0;
+    for (int k = 0; k < int(5.0 / dt); ++k) {
+      v.step(sim::VehicleInput{}, dt);
+      const double e = v.kinetic_energy_j();
+      if (e > e_prev * (1 + 1e-12)) ++increases;
+      e_prev = e;
+    }
+    EXPECT_EQ(increases, 0) << dt;
+    EXPECT_LT(e_prev, 1e-9) << dt;  // came to rest
+  }
+}
+
+// Tests convergence in the step: a 2 s open-loop turning launch (3 V left, 12 V right) at 1 ms is within
+// 1 cm and 0.01 rad of a 0.1 ms reference, and the error shrinks with the step like a first-order method
+// (4 ms has over 3 times the 1 ms error).
+TEST(Vehicle, ConvergesAsTheStepShrinks) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  auto run = [&](double dt) {
+    sim::Vehicle v(sim::VehicleParams{}, flat);
+    const int n = int(std::lround(2.0 / dt));
+    for (int k = 0; k < n; ++k) v.step(volts(3.0, 12.0), dt);
+    return v.state();
+  };
+  const sim::VehicleState ref = run(1e-4), a = run(1e-3), b = run(4e-3);
+  const double err_a = std::hypot(a.x_m - ref.x_m, a.y_m - ref.y_m);
+  const double err_b = std::hypot(b.x_m - ref.x_m, b.y_m - ref.y_m);
+  EXPECT_LT(err_a, 0.01);
+  EXPECT_GT(err_b, 3 * err_a);
+  EXPECT_NEAR(a.yaw_rad, ref.yaw_rad, 0.01);
+  EXPECT_GT(std::fabs(ref.yaw_rad), 1.0);  // it did turn
+}
+
+// Tests that two identical runs give bit-identical states (no randomness, no hidden state).
+TEST(Vehicle, Deterministic) {
+  const sim::PlaneGround slope(0.7, 0.03, 0.05, -0.03);
+  auto run = [&] {
+    sim::Vehicle v(sim::VehicleParams{}, slope, 0.3, -0.2, 0.4);
+    for (int k = 0; k < 3000; ++k) v.step(volts(4.0 + 0.002 * (k % 700), 11.0));
+    return v.state();
+  };
+  const sim::VehicleState a = run(), b = run();
+  EXPECT_EQ(a.x_m, b.x_m);
+  EXPECT_EQ(a.y_m, b.y_m);
+  EXPECT_EQ(a.yaw_rad, b.yaw_rad);
+  EXPECT_EQ(a.soc, b.soc);
+  EXPECT_EQ(a.motor_current_a, b.motor_current_a);
+}
+
+// Tests that in a steady turn the accelerometer's lateral specific force is the centripetal v ω.
+TEST(Vehicle, SpecificForceInSteadyTurn) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  sim::Vehicle v(sim::VehicleParams{}, flat);
+  sim::SpeedLoop loop;
+  for (int k = 0; k < 8000; ++k) v.step(loop.update(sim::side_setpoints(10, 12), v.state(), 1e-3));
+  const sim::VehicleState& s = v.state();
+  EXPECT_NEAR(s.specific_force_B_mps2[1], s.vx_mps * s.omega_radps, 1e-4);
+  EXPECT_NEAR(s.specific_force_B_mps2[0], -s.vy_mps * s.omega_radps, 1e-4);
+  EXPECT_GT(s.specific_force_B_mps2[1], 0.2);
+}
+
+// Tests bad input: invalid parameters throw with the field's name, a bad dt throws, a NaN voltage is 0 V.
+TEST(Vehicle, BadInput) {
+  const sim::PlaneGround flat(0.8, 0.02);
+  sim::VehicleParams p;
+  p.cog_offset_y_m = 0.5;
+  try {
+    sim::Vehicle v(p, flat);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cog_offset_y_m"), std::string::npos);
+  }
+  p = sim::VehicleParams{};
+  p.robot.track_m = -1;
+  EXPECT_THROW(sim::Vehicle(p, flat), std::invalid_argument);
+  sim::Vehicle v(sim::VehicleParams{}, flat);
+  EXPECT_THROW(v.step(sim::VehicleInput{}, 0.0), std::invalid_argument);
+  EXPECT_THROW(v.step(sim::VehicleInput{}, NAN), std::invalid_argument);
+  for (int k = 0; k < 100; ++k) v.step(volts(NAN, NAN));
+  EXPECT_EQ(v.state().motor_voltage_v[0], 0.0);
+  EXPECT_EQ(v.state().x_m, 0.0);
+  EXPECT_THROW(v.reset(0, 0, 0, 1.5), std::invalid_argument);
+}
+
+}  // namespace
