@@ -29,7 +29,16 @@ target_include_directories(georover_core PUBLIC ${PROJECT_SOURCE_DIR})
 
 # --- sim: host physics, terrain, fields, sensors, scenarios (double precision, host only) ---------
 file(GLOB GEOROVER_SIM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/sim/*.cpp)
-add_library(georover_sim STATIC ${GEOROVER_SIM_SOURCES})
+# The shipped scenarios are compiled in, so `georover sim mine_gallery` works from any folder.
+file(GLOB GEOROVER_SCENARIOS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
+set(GEOROVER_EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_scenarios.cpp)
+add_custom_command(
+  OUTPUT ${GEOROVER_EMBEDDED_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${GEOROVER_EMBEDDED_CPP} -DDIR=${PROJECT_SOURCE_DIR}/scenarios
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
+  DEPENDS ${GEOROVER_SCENARIOS} ${PROJECT_SOURCE_DIR}/cmake/embed_scenarios.cmake
+  COMMENT "Embedding scenarios/*.toml")
+add_library(georover_sim STATIC ${GEOROVER_SIM_SOURCES} ${GEOROVER_EMBEDDED_CPP})
 target_link_libraries(georover_sim PUBLIC georover_core Eigen3::Eigen tomlplusplus::tomlplusplus SQLite::SQLite3)
 
 # --- telemetry: logs, CSV, SVG plots, reports -------------------------------------------------

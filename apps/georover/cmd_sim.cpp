@@ -1,14 +1,188 @@
-// georover sim — placeholder registration until the subcommand lands.
+// georover sim — run a scenario's scripted drive in the simulator; CSV + SQLite logs and a summary.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
 
 #include "apps/georover/commands.h"
+#include "sim/runner.h"
+#include "sim/scenario.h"
+#include "telemetry/csv_writer.h"
+#include "telemetry/sqlite_log.h"
 
 namespace georover_cli {
+namespace {
+
+struct SimArgs {
+  std::string scenario;
+  double duration_s = -1;
+  int64_t seed = -1;
+  std::string out_dir;
+  bool json = false;
+  bool no_log = false;
+};
+
+// Writes every record to CSV files and one SQLite database (schema: docs/telemetry.md).
+class LogObserver final : public sim::SimObserver {
+ public:
+  LogObserver(const std::string& dir, const sim::Scenario& sc, uint64_t seed) : dir_(dir) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
+    const auto& cols = sim::sample_columns();
+    samples_csv_ = std::make_unique<telemetry::CsvWriter>((fs::path(dir) / "samples.csv").string(), cols);
+    scan_csv_ = std::make_unique<telemetry::CsvWriter>(
+        (fs::path(dir) / "scan.csv").string(),
+        std::vector<std::string>{"t_s", "beam_yaw_b_rad", "range_m", "status", "valid", "hit_x_m", "hit_y_m", "index_pass"});
+    events_csv_ = std::make_unique<telemetry::CsvWriter>((fs::path(dir) / "events.csv").string(),
+                                                         std::vector<std::string>{"t_s", "kind", "detail"});
+    db_ = std::make_unique<telemetry::SqliteLog>((fs::path(dir) / "log.sqlite").string());
+    const int run = db_->create_table("run", {{"key", "TEXT"}, {"value", "TEXT"}});
+    run_table_ = run;
+    db_->insert_text(run, {"scenario", sc.name});
+    db_->insert_text(run, {"source", sc.source});
+    db_->insert_text(run, {"seed", std::to_string(seed)});
+    db_->insert_text(run, {"step_s", std::to_string(sc.step_s)});
+    db_->insert_text(run, {"log_rate_hz", std::to_string(sc.log_rate_hz)});
+    std::vector<telemetry::Column> sc_cols;
+    for (const auto& c : cols) sc_cols.push_back({c, "REAL"});
+    samples_ = db_->create_table("samples", sc_cols);
+    scan_ = db_->create_table("scan", {{"t_s", "REAL"}, {"beam_yaw_b_rad", "REAL"}, {"range_m", "REAL"}, {"status", "INTEGER"},
+                                       {"valid", "INTEGER"}, {"hit_x_m", "REAL"}, {"hit_y_m", "REAL"}, {"index_pass", "INTEGER"}});
+    events_ = db_->create_table("events", {{"t_s", "REAL"}, {"kind", "TEXT"}, {"detail", "TEXT"}});
+  }
+  void on_sample(const sim::SimSample& s) override {
+    samples_csv_->row(s.values, static_cast<size_t>(s.count));
+    db_->insert(samples_, s.values, static_cast<size_t>(s.count));
+  }
+  void on_scan(const sim::ScanRecord& r) override {
+    const double v[8] = {r.t_s, r.beam_yaw_B_rad, r.range_m, double(r.status), r.valid ? 1.0 : 0.0, r.hit_x_m, r.hit_y_m,
+                         r.index ? 1.0 : 0.0};
+    scan_csv_->row(v, 8);
+    db_->insert(scan_, v, 8);
+  }
+  void on_event(const sim::EventRecord& e) override {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.6f", e.t_s);
+    events_csv_->row_text({t, e.kind, e.detail});
+    db_->insert_mixed(events_, {e.t_s, 0, 0}, {nullptr, e.kind.c_str(), e.detail.c_str()});
+  }
+  void finish(const std::string& summary_json) {
+    db_->insert_text(run_table_, {"summary", summary_json});
+    samples_csv_->close();
+    scan_csv_->close();
+    events_csv_->close();
+    db_->close();
+  }
+  std::vector<std::string> files() const {
+    return {dir_ + "/samples.csv", dir_ + "/scan.csv", dir_ + "/events.csv", dir_ + "/log.sqlite"};
+  }
+
+ private:
+  std::string dir_;
+  std::unique_ptr<telemetry::CsvWriter> samples_csv_, scan_csv_, events_csv_;
+  std::unique_ptr<telemetry::SqliteLog> db_;
+  int run_table_ = 0, samples_ = 0, scan_ = 0, events_ = 0;
+};
+
+nlohmann::json summary_json(const sim::RunSummary& s) {
+  nlohmann::json j;
+  j["sim_time_s"] = s.sim_time_s;
+  j["wall_s"] = s.wall_s;
+  j["real_time_factor"] = s.wall_s > 0 ? s.sim_time_s / s.wall_s : 0.0;
+  j["steps"] = s.steps;
+  j["final_pose"] = {{"x_m", s.final_x_m}, {"y_m", s.final_y_m}, {"yaw_rad", s.final_yaw_rad}};
+  j["distance_m"] = s.distance_m;
+  j["max_tilt_deg"] = s.max_tilt_deg;
+  j["min_stability_margin_nm"] = s.min_stability_margin_nm;
+  j["tipped_over"] = s.tipped_over;
+  j["tip_over_time_s"] = s.tipped_over ? nlohmann::json(s.tip_over_time_s) : nlohmann::json(nullptr);
+  j["collisions"] = s.collisions;
+  j["max_methane_ppm"] = s.max_methane_ppm;
+  j["max_co_ppm"] = s.max_co_ppm;
+  j["max_h2s_ppm"] = s.max_h2s_ppm;
+  j["min_oxygen_vol_pct"] = s.min_oxygen_vol_pct;
+  j["max_dose_rate_usv_h"] = s.max_dose_rate_usv_h;
+  j["max_temperature_c"] = s.max_temperature_c;
+  j["geiger_pulses"] = s.geiger_pulses;
+  j["scan_points"] = s.scan_points;
+  j["seismic_triggers"] = s.seismic_triggers;
+  j["final_soc"] = s.final_soc;
+  j["energy_wh"] = s.energy_wh;
+  return j;
+}
+
+}  // namespace
+
 void register_sim(CLI::App& app, int* exit_code) {
-  auto* cmd = app.add_subcommand("sim", "(not yet implemented)");
-  cmd->callback([exit_code] {
-    std::cerr << "georover sim: not implemented yet\n";
-    *exit_code = kExitFailure;
+  auto a = std::make_shared<SimArgs>();
+  auto* cmd = app.add_subcommand("sim", "Run a scenario's scripted drive in the vehicle simulator");
+  cmd->add_option("scenario", a->scenario, "Scenario file, or the name of an embedded one (flat_circle, mine_gallery, mountain_slope)")
+      ->required();
+  cmd->add_option("--duration", a->duration_s, "Simulated time (s); default: the scenario's")->check(CLI::Range(0.001, 86400.0));
+  cmd->add_option("--seed", a->seed, "Seed of the sensor noise; default: the scenario's")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--out", a->out_dir, "Log folder (default out/sim/<scenario name>)");
+  cmd->add_flag("--no-log", a->no_log, "Write no log files");
+  cmd->add_flag("--json", a->json, "Print the summary as JSON");
+  cmd->callback([a, exit_code] {
+    sim::Scenario sc;
+    try {
+      sc = sim::load_scenario(a->scenario);
+    } catch (const sim::ScenarioError& e) {
+      std::cerr << "georover sim: " << e.what() << "\n";
+      *exit_code = kExitBadInput;
+      return;
+    }
+    const uint64_t seed = a->seed >= 0 ? static_cast<uint64_t>(a->seed) : sc.seed;
+    sim::RunOptions opt;
+    opt.duration_s = a->duration_s;
+    opt.override_seed = true;
+    opt.seed = seed;
+    const bool tty = isatty(STDERR_FILENO) && !a->json;
+    if (tty)
+      opt.progress = [](double t, double total) {
+        const int filled = static_cast<int>(40.0 * t / total);
+        std::fprintf(stderr, "\r  [%-40.*s] %5.1f / %.1f s", filled, "########################################", t, total);
+        std::fflush(stderr);
+      };
+    std::unique_ptr<LogObserver> log;
+    const std::string dir = a->out_dir.empty() ? "out/sim/" + sc.name : a->out_dir;
+    if (!a->no_log) log = std::make_unique<LogObserver>(dir, sc, seed);
+    const sim::RunSummary s = sim::run_scenario(sc, opt, log.get());
+    if (tty) std::fprintf(stderr, "\n");
+    nlohmann::json j = summary_json(s);
+    j["scenario"] = sc.name;
+    j["seed"] = seed;
+    if (log) {
+      log->finish(j.dump());
+      j["files"] = log->files();
+    }
+    if (a->json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("scenario %s (%s), seed %llu\n", sc.name.c_str(), sc.source.c_str(), static_cast<unsigned long long>(seed));
+      std::printf("  simulated %.2f s in %.3f s wall (%.0fx real time, %llu steps)\n", s.sim_time_s, s.wall_s,
+                  s.wall_s > 0 ? s.sim_time_s / s.wall_s : 0.0, static_cast<unsigned long long>(s.steps));
+      std::printf("  final pose      x %.3f m, y %.3f m, yaw %.3f rad; distance %.2f m\n", s.final_x_m, s.final_y_m,
+                  s.final_yaw_rad, s.distance_m);
+      std::printf("  stability       max tilt %.1f deg, min margin %.2f N·m, %s\n", s.max_tilt_deg,
+                  s.min_stability_margin_nm, s.tipped_over ? "TIPPED OVER" : "upright");
+      std::printf("  collisions      %d\n", s.collisions);
+      std::printf("  environment     CH4 max %.1f ppm, CO max %.1f ppm, O2 min %.2f %%, dose max %.2f uSv/h, T max %.1f C\n",
+                  s.max_methane_ppm, s.max_co_ppm, s.min_oxygen_vol_pct, s.max_dose_rate_usv_h, s.max_temperature_c);
+      std::printf("  sensors         %llu Geiger pulses, %llu scan points, %llu seismic triggers\n",
+                  static_cast<unsigned long long>(s.geiger_pulses), static_cast<unsigned long long>(s.scan_points),
+                  static_cast<unsigned long long>(s.seismic_triggers));
+      std::printf("  battery         SoC %.3f, %.2f Wh used\n", s.final_soc, s.energy_wh);
+      if (log) std::printf("  logs            %s/{samples.csv,scan.csv,events.csv,log.sqlite}\n", dir.c_str());
+    }
+    *exit_code = kExitOk;
   });
 }
+
 }  // namespace georover_cli

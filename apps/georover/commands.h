@@ -14,5 +14,6 @@ void register_reproduce(CLI::App& app, int* exit_code);
 void register_kinematics(CLI::App& app, int* exit_code);
 void register_tune(CLI::App& app, int* exit_code);
 void register_sim(CLI::App& app, int* exit_code);
+void register_scenario(CLI::App& app, int* exit_code);
 
 }  // namespace georover_cli

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   georover_cli::register_kinematics(app, &exit_code);
   georover_cli::register_tune(app, &exit_code);
   georover_cli::register_sim(app, &exit_code);
+  georover_cli::register_scenario(app, &exit_code);
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) known |= sub->get_name() == argv[1];

@@ -1,0 +1,91 @@
+#pragma once
+/// \file scenario.h
+/// A scenario: everything one simulated run needs — robot and drivetrain, terrain, obstacles,
+/// environmental fields, sensors and their faults, the scripted drive, duration and seed — loaded from
+/// one TOML file. Every key is declared once in scenario_keys() (sim/scenario_schema.h) with its unit,
+/// default and range; a malformed file fails with ScenarioError "file:line: key: what is wrong".
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/fields.h"
+#include "sim/geometry.h"
+#include "sim/ground.h"
+#include "sim/scenario_schema.h"
+#include "sim/sensor_encoder.h"
+#include "sim/sensor_gas.h"
+#include "sim/sensor_geiger.h"
+#include "sim/sensor_imu.h"
+#include "sim/sensor_range.h"
+#include "sim/sensor_temperature.h"
+#include "sim/speed_loop.h"
+#include "sim/terrain.h"
+#include "sim/vehicle.h"
+
+namespace sim {
+
+/// One piece of a scripted drive, held for duration_s.
+struct DriveSegment {
+  enum class Kind { kWheelSpeeds, kTwist, kHold } kind = Kind::kWheelSpeeds;
+  double duration_s = 1.0;        ///< how long the segment lasts (s)
+  double omega_left_radps = 0.0;  ///< kWheelSpeeds: left side wheel speed (rad/s)
+  double omega_right_radps = 0.0; ///< kWheelSpeeds: right side wheel speed (rad/s)
+  double speed_mps = 0.0;         ///< kTwist: forward speed (m/s)
+  double yaw_rate_radps = 0.0;    ///< kTwist: yaw rate (rad/s)
+  int line = 0;                   ///< source line (for messages)
+};
+
+/// The sensors of the rover and their parameters.
+struct SensorSuite {
+  EncoderParams encoder;          ///< the four wheel encoders (alike)
+  ImuParams imu;
+  ScannerParams scanner;          ///< the VL53L0X swept by the stepper (§4.13)
+  bool scanner_enabled = true;
+  MqParams methane;               ///< MQ-4
+  MqParams co;                    ///< MQ-7
+  MqParams h2s;                   ///< MQ-136
+  GeigerParams geiger;
+  TemperatureParams temperature;
+};
+
+/// A loaded scenario. Owns its terrain (ground), obstacles and fields.
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;           ///< file it came from ("<embedded>" for the built-in default)
+  double duration_s = 20.0;     ///< simulated time of a run (s)
+  double step_s = 1e-3;         ///< physics step (s)
+  uint64_t seed = 1;            ///< seed of every random sensor stream
+  double log_rate_hz = 50.0;    ///< rate of the CSV/SQLite log (Hz)
+  double start_x_m = 0.0, start_y_m = 0.0, start_yaw_rad = 0.0, start_soc = 1.0;
+  VehicleParams vehicle;
+  SpeedLoopConfig speed_loop;
+  std::shared_ptr<const Ground> ground;  ///< Terrain or PlaneGround
+  std::shared_ptr<const Terrain> terrain;  ///< the same object when the ground is a heightmap, else null
+  std::shared_ptr<Obstacles> obstacles;
+  std::shared_ptr<Fields> fields;
+  std::vector<SampleSite> sample_sites;
+  SensorSuite sensors;
+  std::vector<DriveSegment> drive;
+};
+
+/// Loads a scenario file. Throws ScenarioError (file, line, key) for anything malformed: TOML syntax, an
+/// unknown or misspelled key, a wrong type, a value out of range, an unreadable heightmap, an invalid
+/// combination. Never returns a partly filled scenario.
+Scenario load_scenario_file(const std::string& path);
+
+/// Loads a scenario from TOML text; `source` names it in messages; relative paths resolve against
+/// `base_dir`.
+Scenario load_scenario_text(const std::string& text, const std::string& source, const std::string& base_dir = "");
+
+/// Names of the embedded scenarios (built into the binary from scenarios/*.toml).
+std::vector<std::string> embedded_scenario_names();
+/// TOML text of an embedded scenario, or "" if there is none of that name.
+std::string embedded_scenario_text(const std::string& name);
+
+/// Resolves a user's SCENARIO argument: an existing file path, or the name of an embedded scenario
+/// (with or without ".toml"). Throws ScenarioError naming what was tried.
+Scenario load_scenario(const std::string& file_or_name);
+
+}  // namespace sim
