@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -100,6 +101,52 @@ TEST(Cli, TuneMotorJson) {
   for (const char* key : {"kp", "ki", "kd", "t95_s", "overshoot_pct", "steady_state_error_pct", "lower_bound_t95_s"})
     EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_GE(j["t95_s"].get<double>(), 0.99 * j["lower_bound_t95_s"].get<double>());
+}
+
+// Tests sim --json on an embedded scenario: the documented keys, and the logs it wrote.
+TEST(Cli, SimJsonAndLogs) {
+  const std::string dir = ::testing::TempDir() + "/georover_cli_sim";
+  const CliRun r = run("sim flat_circle --duration 2 --json --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"sim_time_s", "wall_s", "steps", "final_pose", "distance_m", "max_tilt_deg", "tipped_over",
+                          "collisions"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j["sim_time_s"].get<double>(), 2.0, 1e-9);
+  EXPECT_EQ(j["steps"].get<int>(), 2000);
+  for (const char* key : {"x_m", "y_m", "yaw_rad"}) EXPECT_TRUE(j["final_pose"].contains(key)) << key;
+  std::ifstream csv(dir + "/samples.csv");
+  int lines = 0;
+  for (std::string s; std::getline(csv, s);) ++lines;
+  EXPECT_EQ(lines, 1 + 1 + 100);  // header, initial state, 50 Hz for 2 s
+  std::ifstream db(dir + "/log.sqlite", std::ios::binary);
+  char magic[16] = {};
+  db.read(magic, 15);
+  EXPECT_EQ(std::string(magic), "SQLite format 3");
+}
+
+// Tests that a malformed scenario is one line naming file, line and key, with exit code 2.
+TEST(Cli, SimBadScenarioFailsWithPosition) {
+  const std::string path = ::testing::TempDir() + "/georover_bad.toml";
+  {
+    std::ofstream f(path);
+    f << "[scenario]\nname = \"x\"\n[robot]\nmas_kg = 3\n";
+  }
+  const CliRun r = run("sim " + path + " --no-log", true);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.out, "georover sim: " + path + ":4: robot.mas_kg: unknown key (did you mean 'mass_kg'?)\n");
+  const CliRun missing = run("sim /no/such/file.toml", true);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_EQ(std::count(missing.out.begin(), missing.out.end(), '\n'), 1);
+}
+
+// Tests scenario check / show / keys.
+TEST(Cli, ScenarioSubcommands) {
+  EXPECT_EQ(run("scenario check mine_gallery").exit_code, 0);
+  const CliRun show = run("scenario show flat_circle");
+  EXPECT_NE(show.out.find("omega_right_radps = 12"), std::string::npos);
+  EXPECT_EQ(run("scenario show nope").exit_code, 2);
+  EXPECT_NE(run("scenario keys").out.find("`robot.mass_kg`"), std::string::npos);
 }
 
 }  // namespace

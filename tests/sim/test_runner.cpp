@@ -1,0 +1,135 @@
+// Tests of sim/runner: determinism, the pipeline's outputs, collisions, and the recorded columns.
+#include "sim/runner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+struct Collect : sim::SimObserver {
+  std::vector<sim::SimSample> samples;
+  std::vector<sim::ScanRecord> scans;
+  std::vector<sim::EventRecord> events;
+  void on_sample(const sim::SimSample& s) override { samples.push_back(s); }
+  void on_scan(const sim::ScanRecord& r) override { scans.push_back(r); }
+  void on_event(const sim::EventRecord& e) override { events.push_back(e); }
+};
+
+int column(const std::string& name) {
+  const auto& c = sim::sample_columns();
+  for (size_t i = 0; i < c.size(); ++i)
+    if (c[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+// Tests that a sample has exactly as many values as there are named columns.
+TEST(Runner, SampleWidthMatchesColumns) {
+  const sim::Scenario s = sim::load_scenario("flat_circle");
+  Collect c;
+  sim::RunOptions o;
+  o.duration_s = 0.2;
+  sim::run_scenario(s, o, &c);
+  ASSERT_FALSE(c.samples.empty());
+  EXPECT_EQ(static_cast<size_t>(c.samples[0].count), sim::sample_columns().size());
+  EXPECT_EQ(c.samples.size(), 1u + 10u);  // the initial state and 50 Hz over 0.2 s
+}
+
+// Tests that the same seed gives the same run and another seed other sensor noise but the same truth.
+TEST(Runner, DeterministicForASeed) {
+  const sim::Scenario s = sim::load_scenario("mine_gallery");
+  sim::RunOptions o;
+  o.duration_s = 3.0;
+  Collect a, b, d;
+  sim::run_scenario(s, o, &a);
+  sim::run_scenario(s, o, &b);
+  o.override_seed = true;
+  o.seed = 99;
+  sim::run_scenario(s, o, &d);
+  ASSERT_EQ(a.samples.size(), b.samples.size());
+  const int gyro = column("gyro_z_radps"), x = column("x_m");
+  bool noise_differs = false;
+  for (size_t k = 0; k < a.samples.size(); ++k) {
+    for (int i = 0; i < a.samples[k].count; ++i) {
+      const double u = a.samples[k].values[i], v = b.samples[k].values[i];
+      ASSERT_TRUE((std::isnan(u) && std::isnan(v)) || u == v) << sim::sample_columns()[i] << " at row " << k;
+    }
+    EXPECT_EQ(a.samples[k].values[x], d.samples[k].values[x]);  // the truth does not depend on the seed
+    if (a.samples[k].values[gyro] != d.samples[k].values[gyro]) noise_differs = true;
+  }
+  EXPECT_TRUE(noise_differs);
+}
+
+// Tests the paper's circle in the simulator: speed as commanded, radius larger than kinematic.
+TEST(Runner, FlatCircleTurnsWiderThanKinematics) {
+  const sim::Scenario s = sim::load_scenario("flat_circle");
+  Collect c;
+  const sim::RunSummary r = sim::run_scenario(s, {}, &c);
+  EXPECT_EQ(r.collisions, 0);
+  EXPECT_FALSE(r.tipped_over);
+  // Path length ≈ v t with v = R(ωL + ωR)/2 = 0.825 m/s, less the spin-up.
+  EXPECT_NEAR(r.distance_m, 0.825 * 25.0, 0.06 * 0.825 * 25.0);
+  // The farthest point from the start is the circle's diameter.
+  double diameter = 0;
+  const int x = column("x_m"), y = column("y_m");
+  for (const auto& smp : c.samples) diameter = std::fmax(diameter, std::hypot(smp.values[x], smp.values[y]));
+  EXPECT_GT(diameter / 2, 1.32 * 1.3);  // skid-steer χ > 1.3
+  EXPECT_LT(diameter / 2, 1.32 * 2.0);
+  EXPECT_GT(c.scans.size(), 600u);      // ~28 scanner loops per second
+}
+
+// Tests that driving into a wall is one collision, the robot does not pass through it.
+TEST(Runner, WallStopsTheRobotAndCountsOneCollision) {
+  const std::string toml = R"([scenario]
+name = "wall"
+duration_s = 6
+[[obstacle]]
+kind = "wall"
+points = [[2.0, -5.0], [2.0, 5.0]]
+[[drive]]
+duration_s = 6
+speed_mps = 0.6
+yaw_rate_radps = 0
+)";
+  const sim::Scenario s = sim::load_scenario_text(toml, "wall.toml");
+  Collect c;
+  const sim::RunSummary r = sim::run_scenario(s, {}, &c);
+  EXPECT_EQ(r.collisions, 1);
+  EXPECT_LT(r.final_x_m, 2.0 - 0.35 / 2 + 0.01);  // front of the chassis at the wall
+  EXPECT_GT(r.final_x_m, 2.0 - 0.35 / 2 - 0.05);
+  int collisions = 0;
+  for (const auto& e : c.events) collisions += e.kind == "collision";
+  EXPECT_EQ(collisions, 1);
+  // The scanner sees the wall: some valid returns land near x = 2.
+  int near_wall = 0;
+  for (const auto& sc : c.scans) near_wall += sc.valid && std::fabs(sc.hit_x_m - 2.0) < 0.1;
+  EXPECT_GT(near_wall, 5);
+}
+
+// Tests that the environment reaches the sensors: the methane pocket raises the MQ-4 voltage.
+TEST(Runner, GasReachesTheSensor) {
+  const std::string toml = R"([scenario]
+name = "gas"
+duration_s = 30
+[sensors.methane]
+warmup_s = 1
+tau_rise_s = 2
+[[gas_source]]
+gas = "methane"
+x_m = 0.5
+y_m = 0
+z_m = 0.3
+emission_m3_s = 0.001
+)";
+  const sim::Scenario s = sim::load_scenario_text(toml, "gas.toml");
+  Collect c;
+  const sim::RunSummary r = sim::run_scenario(s, {}, &c);
+  EXPECT_GT(r.max_methane_ppm, 500.0);
+  const int v = column("methane_sensor_v"), est = column("methane_estimate_ppm"), truth = column("truth_methane_ppm");
+  const auto& last = c.samples.back();
+  EXPECT_GT(last.values[v], 1.0);
+  // After many time constants the inverted estimate is within the sensor's curve accuracy of the truth.
+  EXPECT_NEAR(last.values[est] / last.values[truth], 1.0, 0.35);
+}
+
+}  // namespace

@@ -1,0 +1,52 @@
+// Tests of telemetry/sqlite_log: tables and rows read back through SQLite itself.
+#include "telemetry/sqlite_log.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace {
+
+double query_double(const std::string& path, const std::string& sql) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  double v = NAN;
+  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_type(st, 0) != SQLITE_NULL) v = sqlite3_column_double(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return v;
+}
+
+// Tests that rows written (across several transactions) read back, with NaN as NULL.
+TEST(SqliteLog, RowsReadBack) {
+  const std::string path = ::testing::TempDir() + "/georover_log_test.sqlite";
+  {
+    telemetry::SqliteLog log(path);
+    const int t = log.create_table("samples", {{"t_s", "REAL"}, {"x_m", "REAL"}});
+    for (int k = 0; k < 5000; ++k) {
+      const double v[2] = {k * 0.01, k == 7 ? NAN : 2.0 * k};
+      log.insert(t, v, 2);
+    }
+    const int e = log.create_table("events", {{"t_s", "REAL"}, {"kind", "TEXT"}});
+    log.insert_mixed(e, {1.5, 0}, {nullptr, "collision"});
+    log.close();
+  }
+  EXPECT_EQ(query_double(path, "SELECT COUNT(*) FROM samples"), 5000);
+  EXPECT_DOUBLE_EQ(query_double(path, "SELECT SUM(x_m) FROM samples"), 2.0 * (4999.0 * 5000 / 2) - 14.0);
+  EXPECT_EQ(query_double(path, "SELECT COUNT(*) FROM samples WHERE x_m IS NULL"), 1);
+  EXPECT_EQ(query_double(path, "SELECT t_s FROM events WHERE kind = 'collision'"), 1.5);
+}
+
+// Tests that misuse and unwritable paths throw instead of corrupting.
+TEST(SqliteLog, ErrorsThrow) {
+  EXPECT_THROW(telemetry::SqliteLog("/proc/no/such/dir/x.sqlite"), std::runtime_error);
+  telemetry::SqliteLog log(::testing::TempDir() + "/georover_log_err.sqlite");
+  const int t = log.create_table("a", {{"x", "REAL"}});
+  const double v[2] = {1, 2};
+  EXPECT_THROW(log.insert(t, v, 2), std::runtime_error);
+  EXPECT_THROW(log.create_table("a", {{"x", "REAL"}}), std::runtime_error);  // duplicate table
+}
+
+}  // namespace
