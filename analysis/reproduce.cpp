@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "core/kinematics.h"
+#include "sim/ground.h"
 #include "telemetry/svg_plot.h"
 
 namespace analysis {
@@ -177,8 +178,48 @@ ReproduceResult reproduce(const ReproduceOptions& o) {
     r.note = note;
     res.rows.push_back(r);
   }
-  res.rows.push_back(pending_row("slip_deviation", "Negligible (preliminary)",
-                                 "pending: needs the skid-steer vehicle simulator (issue 3)"));
+  if (o.with_simulator) {
+    // The same wheel speeds on the skid-steer simulator: Table 1 geometry, default gearmotors, flat dry
+    // ground (mu 0.8), one PI loop per side as the firmware runs it.
+    sim::VehicleParams vp;
+    vp.robot = rp;
+    const sim::PlaneGround ground(0.8, 0.02);
+    sim::TurnOptions topt;
+    topt.speed_loop.mode = sim::SpeedLoopMode::kPerSide;
+    const sim::TurnMeasurement tm = sim::measure_turn(vp, ground, o.omega_left_radps, o.omega_right_radps, 5.0, 15.0, topt);
+    res.turn = tm;
+    res.circle_simulated.t_s = tm.path_t_s;
+    res.circle_simulated.x_m = tm.path_x_m;
+    res.circle_simulated.y_m = tm.path_y_m;
+    ReproRow r;
+    r.metric = "slip_deviation";
+    r.paper_text = "Negligible (preliminary)";
+    r.unit = "m";
+    r.ours_value = tm.max_lateral_deviation_m;
+    r.ours_text = num(tm.max_lateral_deviation_m, "m");
+    r.agrees = tm.max_lateral_deviation_m < 0.05;  // "negligible": within 5 cm of the kinematic path
+    char note[640];
+    std::snprintf(note, sizeof note,
+                  "Skid-steer simulator (sim::measure_turn): Table 1 robot, 12 V 50:1 gearmotors, flat ground mu 0.8, "
+                  "isotropic Coulomb contact, PI loop per side; wL = %.3g, wR = %.3g rad/s for %.3g s. The path "
+                  "leaves the kinematic 1.32 m circle by up to %.3g m: the fitted radius is %.4g m (ICR coefficient "
+                  "chi = %.3g; ICRs y_l = %.3g m, y_r = %.3g m, x_v = %.3g m), because turning a four-wheel "
+                  "skid-steer scrubs its wheels sideways. Lateral acceleration %.3g m/s^2.",
+                  o.omega_left_radps, o.omega_right_radps, tm.duration_s, tm.max_lateral_deviation_m, tm.radius_m,
+                  tm.chi, tm.icr_y_left_m, tm.icr_y_right_m, tm.icr_x_v_m, tm.lateral_accel_mps2);
+    r.note = note;
+    res.rows.push_back(r);
+    // The curve: the same wheel-speed ratio at several speeds.
+    for (double k : {0.1, 0.25, 0.5, 0.75, 1.0, 1.25}) {  // 1.5× would ask 18 rad/s of a 19.6 rad/s motor
+      SweepPoint p;
+      p.speed_scale = k;
+      p.turn = sim::measure_turn(vp, ground, k * o.omega_left_radps, k * o.omega_right_radps, 5.0 / std::sqrt(k), 10.0 / k, topt);
+      p.turn.path_t_s.clear(), p.turn.path_x_m.clear(), p.turn.path_y_m.clear();
+      res.sweep.push_back(p);
+    }
+  } else {
+    res.rows.push_back(pending_row("slip_deviation", "Negligible (preliminary)", "not computed (--no-sim)"));
+  }
   res.rows.push_back(pending_row("obstacle_avoidance", "Demonstrated",
                                  "pending: needs the simulator with a range sensor and a reactive avoidance behaviour"));
 
@@ -229,6 +270,27 @@ std::vector<std::string> write_reproduction_files(const ReproduceResult& r, cons
                        {&r.circle_analytic.t_s, &r.circle_analytic.x_m, &r.circle_analytic.y_m,
                         &r.circle_integrated.x_m, &r.circle_integrated.y_m});
   written.push_back(path("circle.csv"));
+  if (!r.circle_simulated.x_m.empty()) {
+    telemetry::write_csv(path("circle_simulated.csv"), {"t_s", "x_m", "y_m"},
+                         {&r.circle_simulated.t_s, &r.circle_simulated.x_m, &r.circle_simulated.y_m});
+    written.push_back(path("circle_simulated.csv"));
+  }
+  if (!r.sweep.empty()) {
+    std::vector<double> scale, v, radius, chi, xv, ay;
+    for (const auto& p : r.sweep) {
+      scale.push_back(p.speed_scale), v.push_back(p.turn.vx_mps), radius.push_back(p.turn.radius_m);
+      chi.push_back(p.turn.chi), xv.push_back(p.turn.icr_x_v_m), ay.push_back(p.turn.lateral_accel_mps2);
+    }
+    telemetry::write_csv(path("turn_sweep.csv"), {"speed_scale", "vx_mps", "radius_m", "chi", "icr_x_v_m", "lateral_accel_mps2"},
+                         {&scale, &v, &radius, &chi, &xv, &ay});
+    written.push_back(path("turn_sweep.csv"));
+    telemetry::Plot sweep{"Turning radius vs speed (wR/wL = 1.2)", "forward speed vx (m/s)", "radius (m)", {}, false, 720, 440};
+    sweep.series.push_back({"skid-steer simulator", v, radius});
+    std::vector<double> kin(v.size(), r.sweep.front().turn.kinematic_radius_m);
+    sweep.series.push_back({"kinematic v/w", v, kin, "#777", true});
+    telemetry::write_svg(sweep, path("turn_radius_vs_speed.svg"));
+    written.push_back(path("turn_radius_vs_speed.svg"));
+  }
   telemetry::Plot circle{"Circular trajectory (section 4.5)", "X (m)", "Y (m)", {}, true, 560, 560};
   circle.series.push_back({"analytic R sin wt, R(1 - cos wt)", r.circle_analytic.x_m, r.circle_analytic.y_m});
   circle.series.push_back({"integrate_exact, 10 ms steps", r.circle_integrated.x_m, r.circle_integrated.y_m, "", true});

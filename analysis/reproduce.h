@@ -10,6 +10,7 @@
 #include "analysis/tune.h"
 #include "core/params.h"
 #include "core/pose.h"
+#include "sim/turn.h"
 
 namespace analysis {
 
@@ -42,6 +43,12 @@ struct PathTrace {
   std::vector<double> t_s, x_m, y_m, yaw_rad;
 };
 
+/// One point of the turning sweep: the §4.3 wheel speeds scaled by speed_scale.
+struct SweepPoint {
+  double speed_scale = 1.0;
+  sim::TurnMeasurement turn;
+};
+
 /// Everything reproduce computes: the rows and the traces behind them (for CSV/SVG).
 struct ReproduceResult {
   std::vector<ReproRow> rows;
@@ -53,7 +60,9 @@ struct ReproduceResult {
   StepMetrics paper_metrics;   ///< metrics of closed_loop_paper
   PathTrace circle_analytic;   ///< §4.5 X = R sin ωt, Y = R(1 − cos ωt)
   PathTrace circle_integrated; ///< the same from integrate_exact at 10 ms steps
-  PathTrace circle_simulated;  ///< the vehicle simulator (empty until it is available)
+  PathTrace circle_simulated;  ///< the vehicle simulator's path for the same wheel speeds (with slip)
+  sim::TurnMeasurement turn;   ///< the simulator's steady-turn measurement
+  std::vector<SweepPoint> sweep;  ///< radius, χ and ICR shift against speed at a fixed wheel-speed ratio
 };
 
 /// Runs the whole reproduction. Deterministic.

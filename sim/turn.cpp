@@ -104,6 +104,11 @@ TurnMeasurement measure_turn(const VehicleParams& params, const Ground& ground, 
     const double dev = std::isfinite(kin_r) ? std::fabs(std::hypot(s.x_m, s.y_m - kin_r) - std::fabs(kin_r))
                                             : std::fabs(s.y_m);
     if (dev > max_dev) max_dev = dev;
+    if (k % sample_every == 0) {
+      m.path_t_s.push_back(s.time_s);
+      m.path_x_m.push_back(s.x_m);
+      m.path_y_m.push_back(s.y_m);
+    }
     if (k < settle_steps) continue;
     sum_vx += s.vx_mps;
     sum_vy += s.vy_mps;

@@ -51,6 +51,8 @@ struct TurnMeasurement {
   double max_lateral_deviation_m = 0.0;
   double duration_s = 0.0;  ///< settle + measure (s)
   bool tipped_over = false;
+  /// The whole chassis-centre path (settling included), every sample_period_s: time (s), X, Y (m).
+  std::vector<double> path_t_s, path_x_m, path_y_m;
 };
 
 /// Starts the vehicle at rest at the origin, heading +x, drives side setpoints (ω_L, ω_R) (rad/s) with a

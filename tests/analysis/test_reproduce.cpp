@@ -40,6 +40,28 @@ TEST(Reproduce, SpeedResponseIsSimulated) {
   EXPECT_NE(row.note.find("lower bound"), std::string::npos);
 }
 
+// Tests that the slip row comes from the skid-steer simulator and is consistent with its measurement.
+TEST(Reproduce, SlipDeviationIsSimulated) {
+  const analysis::ReproduceResult r = analysis::reproduce({});
+  const auto row = by_metric(r).at("slip_deviation");
+  ASSERT_TRUE(row.ours_value.has_value());
+  EXPECT_DOUBLE_EQ(*row.ours_value, r.turn.max_lateral_deviation_m);
+  // A skid-steer with Table 1 geometry turns on a wider circle (chi > 1), so the path leaves the
+  // kinematic one by far more than "negligible".
+  EXPECT_GT(r.turn.chi, 1.3);
+  EXPECT_GT(r.turn.radius_m, 1.32 * 1.3);
+  EXPECT_GT(*row.ours_value, 0.5);
+  EXPECT_FALSE(*row.agrees);
+  ASSERT_FALSE(r.circle_simulated.x_m.empty());
+  // The sweep: same ratio, rising speed; chi stays in the literature's range.
+  ASSERT_GE(r.sweep.size(), 4u);
+  for (const auto& p : r.sweep) {
+    EXPECT_GT(p.turn.chi, 1.2);
+    EXPECT_LT(p.turn.chi, 3.0);
+  }
+  EXPECT_LT(r.sweep.front().turn.vx_mps, r.sweep.back().turn.vx_mps);
+}
+
 // Tests that the analytic and integrated circles coincide and close after one lap.
 TEST(Reproduce, CirclesCoincide) {
   const analysis::ReproduceResult r = analysis::reproduce({});
@@ -57,7 +79,7 @@ TEST(Reproduce, WritesFiles) {
   const analysis::ReproduceResult r = analysis::reproduce({});
   const std::string dir = ::testing::TempDir() + "/georover_repro";
   const auto files = analysis::write_reproduction_files(r, dir);
-  EXPECT_GE(files.size(), 7u);
+  EXPECT_GE(files.size(), 10u);
   for (const auto& f : files) {
     std::ifstream in(f);
     ASSERT_TRUE(in.good()) << f;
