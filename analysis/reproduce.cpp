@@ -220,8 +220,31 @@ ReproduceResult reproduce(const ReproduceOptions& o) {
   } else {
     res.rows.push_back(pending_row("slip_deviation", "Negligible (preliminary)", "not computed (--no-sim)"));
   }
-  res.rows.push_back(pending_row("obstacle_avoidance", "Demonstrated",
-                                 "pending: needs the simulator with a range sensor and a reactive avoidance behaviour"));
+  if (o.with_simulator) {
+    res.avoidance = run_avoidance_trial(AvoidanceTrial{});
+    const AvoidanceResult& a = res.avoidance;
+    ReproRow r;
+    r.metric = "obstacle_avoidance";
+    r.paper_text = "Demonstrated";
+    r.unit = "m";
+    const bool ok = !a.collided && a.passed && a.rejoin_after_m >= 0 && std::fabs(a.final_cross_track_m) < 0.05;
+    r.ours_value = a.min_clearance_m;
+    r.ours_text = ok ? "bypassed, clearance " + num(a.min_clearance_m, "m", 2) : (a.collided ? "collided" : "failed");
+    r.agrees = ok;
+    char note[640];
+    std::snprintf(note, sizeof note,
+                  "Skid-steer simulator: straight line at 0.3 m/s towards a 0.3 m boulder 4 m ahead; a VL53L0X swept "
+                  "+-%.0f deg by the stepper (35 ms per 1.8 deg step) feeds core::ReactiveAvoider, pose from wheel "
+                  "odometry + gyro. %d bypass(es), %d range readings; closest chassis-boulder distance %.3g m, largest "
+                  "deviation from the line %.3g m, back within 5 cm of the line %.3g m past the boulder, final "
+                  "cross-track error %.3g m, odometry error at the end %.3g m.",
+                  AvoidanceTrial{}.sweep_half_angle_rad * 180 / 3.14159265358979, a.bypasses, a.range_readings,
+                  a.min_clearance_m, a.max_cross_track_m, a.rejoin_after_m, a.final_cross_track_m, a.odometry_error_m);
+    r.note = note;
+    res.rows.push_back(r);
+  } else {
+    res.rows.push_back(pending_row("obstacle_avoidance", "Demonstrated", "not computed (--no-sim)"));
+  }
 
   const double lap_s = std::fabs(tw.omega_radps) > 1e-6 ? 2.0 * 3.14159265358979 / std::fabs(tw.omega_radps) : 10.0;
   res.circle_analytic = analytic_circle(tw.vx_mps, tw.omega_radps, lap_s, 0.01);
@@ -274,6 +297,22 @@ std::vector<std::string> write_reproduction_files(const ReproduceResult& r, cons
     telemetry::write_csv(path("circle_simulated.csv"), {"t_s", "x_m", "y_m"},
                          {&r.circle_simulated.t_s, &r.circle_simulated.x_m, &r.circle_simulated.y_m});
     written.push_back(path("circle_simulated.csv"));
+  }
+  if (!r.avoidance.x_m.empty()) {
+    telemetry::write_csv(path("avoidance.csv"), {"t_s", "x_m", "y_m"}, {&r.avoidance.t_s, &r.avoidance.x_m, &r.avoidance.y_m});
+    written.push_back(path("avoidance.csv"));
+    telemetry::Plot av{"Obstacle avoidance (section 4.13): path past a 0.3 m boulder", "X (m)", "Y (m)", {}, true, 720, 360};
+    av.series.push_back({"rover path (truth)", r.avoidance.x_m, r.avoidance.y_m});
+    telemetry::Series boulder{"boulder", {}, {}, "#8c564b", false};
+    const AvoidanceTrial trial;
+    for (int k = 0; k <= 48; ++k) {
+      const double a = 2 * 3.14159265358979 * k / 48;
+      boulder.x.push_back(trial.obstacle_x_m + trial.obstacle_radius_m * std::cos(a));
+      boulder.y.push_back(trial.obstacle_y_m + trial.obstacle_radius_m * std::sin(a));
+    }
+    av.series.push_back(boulder);
+    telemetry::write_svg(av, path("avoidance.svg"));
+    written.push_back(path("avoidance.svg"));
   }
   if (!r.sweep.empty()) {
     std::vector<double> scale, v, radius, chi, xv, ay;

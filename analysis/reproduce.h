@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "analysis/avoidance.h"
 #include "analysis/motor_study.h"
 #include "analysis/tune.h"
 #include "core/params.h"
@@ -62,6 +63,7 @@ struct ReproduceResult {
   PathTrace circle_integrated; ///< the same from integrate_exact at 10 ms steps
   PathTrace circle_simulated;  ///< the vehicle simulator's path for the same wheel speeds (with slip)
   sim::TurnMeasurement turn;   ///< the simulator's steady-turn measurement
+  AvoidanceResult avoidance;   ///< the §4.13 avoidance trial
   std::vector<SweepPoint> sweep;  ///< radius, χ and ICR shift against speed at a fixed wheel-speed ratio
 };
 
