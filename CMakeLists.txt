@@ -51,10 +51,46 @@ file(GLOB GEOROVER_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/anal
 add_library(georover_analysis STATIC ${GEOROVER_ANALYSIS_SOURCES})
 target_link_libraries(georover_analysis PUBLIC georover_core georover_sim georover_telemetry)
 
+# --- firmware: the Arduino Uno build (avr-g++), a separate CMake project with its own toolchain --------
+# Built as part of `all` so that every `make test` compiles what a user flashes and checks its size.
+if(EXISTS ${PROJECT_SOURCE_DIR}/firmware/CMakeLists.txt)
+  include(ExternalProject)
+  set(GEOROVER_FIRMWARE_DIR ${CMAKE_BINARY_DIR}/firmware)
+  set(GEOROVER_FIRMWARE_ELF ${GEOROVER_FIRMWARE_DIR}/georover.elf)
+  ExternalProject_Add(firmware
+    SOURCE_DIR ${PROJECT_SOURCE_DIR}/firmware
+    BINARY_DIR ${GEOROVER_FIRMWARE_DIR}
+    CMAKE_ARGS -DCMAKE_TOOLCHAIN_FILE=${PROJECT_SOURCE_DIR}/cmake/avr-toolchain.cmake -DCMAKE_BUILD_TYPE=MinSizeRel
+               -DGEOROVER_ROOT=${PROJECT_SOURCE_DIR}
+    BUILD_ALWAYS ON
+    INSTALL_COMMAND ""
+    BUILD_BYPRODUCTS ${GEOROVER_FIRMWARE_ELF})
+endif()
+
+# --- hil: hardware-in-the-loop bridge (libsimavr) ------------------------------------------------
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SIMAVR REQUIRED IMPORTED_TARGET simavr)
+file(GLOB GEOROVER_HIL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hil/*.cpp)
+if(GEOROVER_HIL_SOURCES)
+  add_library(georover_hil STATIC ${GEOROVER_HIL_SOURCES})
+  target_link_libraries(georover_hil PUBLIC georover_sim PkgConfig::SIMAVR elf)
+  target_include_directories(georover_hil PUBLIC ${SIMAVR_INCLUDE_DIRS})
+  if(DEFINED GEOROVER_FIRMWARE_ELF)
+    target_compile_definitions(georover_hil PUBLIC GEOROVER_DEFAULT_FIRMWARE="${GEOROVER_FIRMWARE_ELF}")
+  endif()
+endif()
+
 # --- the georover CLI ------------------------------------------------------------------------
 file(GLOB GEOROVER_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/georover/*.cpp)
 add_executable(georover ${GEOROVER_APP_SOURCES})
 target_link_libraries(georover PRIVATE georover_analysis CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(TARGET georover_hil)
+  target_link_libraries(georover PRIVATE georover_hil)
+  target_compile_definitions(georover PRIVATE GEOROVER_HAVE_HIL=1)
+endif()
+if(TARGET firmware)
+  add_dependencies(georover firmware)
+endif()
 
 if(GEOROVER_TESTS)
   enable_testing()
