@@ -12,7 +12,9 @@ function(georover_layer_tests layer)
   target_link_libraries(test_${layer} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock rapidcheck)
   target_compile_definitions(test_${layer} PRIVATE GEOROVER_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                    GEOROVER_CLI="$<TARGET_FILE:georover>")
-  gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${layer})
+  # Property tests draw from a fixed rapidcheck seed, so every run tests the same cases.
+  gtest_discover_tests(test_${layer} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${layer}
+                       ENVIRONMENT "RC_PARAMS=seed=20261212")
 endfunction()
 
 georover_layer_tests(core georover_core)
