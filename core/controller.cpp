@@ -1,0 +1,686 @@
+#include "core/controller.h"
+
+#include <string.h>
+
+#include "core/crc.h"
+
+namespace core {
+
+namespace {
+
+using proto::AckResult;
+using proto::Message;
+using proto::Mode;
+using proto::MsgType;
+
+constexpr real kRadToCdeg = 18000.0f / kPi;
+// Accelerometer magnitudes outside [0.3 g, 4 g] do not show the gravity direction (free fall, impact).
+constexpr real kTiltMinAccel2 = (0.3f * kGravity_mps2) * (0.3f * kGravity_mps2);
+constexpr real kTiltMaxAccel2 = (4.0f * kGravity_mps2) * (4.0f * kGravity_mps2);
+constexpr uint16_t kMaxStepPeriodMs = 10000;
+
+// Finite test on the bits (exponent not all ones): a few integer instructions instead of two float calls.
+bool finite_bits(real x) {
+  uint32_t u;
+  memcpy(&u, &x, sizeof(u));
+  return (u & 0x7F800000u) != 0x7F800000u;
+}
+
+bool positive_finite(real x) { return finite_bits(x) && x > 0; }
+
+int16_t round_to_i16(real x) {
+  if (!finite_bits(x)) return 0;
+  if (x >= 32767.0f) return 32767;
+  if (x <= -32767.0f) return -32767;
+  return static_cast<int16_t>(x < 0 ? x - 0.5f : x + 0.5f);
+}
+
+uint16_t sat_u16(uint32_t x) { return x > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(x); }
+
+// |a − b| of two wrapping counters, without signed overflow.
+uint32_t count_distance(int32_t a, int32_t b) {
+  const uint32_t d = static_cast<uint32_t>(a) - static_cast<uint32_t>(b);
+  return d > 0x7FFFFFFFu ? 0u - d : d;
+}
+
+}  // namespace
+
+ControllerParamError validate(const ControllerParams& p) {
+  using E = ControllerParamError;
+  if (!positive_finite(p.geometry.wheel_radius_m) || !positive_finite(p.geometry.track_m)) return E::kGeometry;
+  if (p.encoder_counts_per_rev < 1) return E::kEncoderCounts;
+  if (!positive_finite(p.supply_voltage_v)) return E::kSupplyVoltage;
+  const PidConfig& c = p.pid;
+  if (!finite_bits(c.gains.kp) || !finite_bits(c.gains.ki) || !finite_bits(c.gains.kd) || !finite_bits(c.output_min) ||
+      !finite_bits(c.output_max) || !(c.output_min < c.output_max) || !finite_bits(c.derivative_filter_tau_s) ||
+      c.derivative_filter_tau_s < 0)
+    return E::kPid;
+  if (!finite_bits(p.speed_filter_tau_s) || p.speed_filter_tau_s < 0) return E::kSpeedFilter;
+  if (!positive_finite(p.max_wheel_speed_radps)) return E::kMaxWheelSpeed;
+  if (p.control_period_us < 1000 || p.control_period_us > 50000) return E::kControlPeriod;
+  if (!positive_finite(p.manual_max_speed_radps)) return E::kManualMaxSpeed;
+  if (p.command_timeout_ms < 1) return E::kCommandTimeout;
+  if (!positive_finite(p.tilt_limit_rad) || p.tilt_limit_rad >= 0.5f * kPi || !finite_bits(p.tilt_hysteresis_rad) ||
+      p.tilt_hysteresis_rad < 0 || p.tilt_hysteresis_rad >= p.tilt_limit_rad)
+    return E::kTilt;
+  if (p.stall_duty < 1 || p.stall_time_ms < 1) return E::kStall;
+  if (!positive_finite(p.encoder_max_radps)) return E::kEncoderMax;
+  if (p.range_timeout_ms < 1) return E::kRangeTimeout;
+  if (p.gas_adc_min > p.gas_adc_max) return E::kGasAdcRange;
+  if (p.loop_overrun_us < p.control_period_us) return E::kLoopOverrun;
+  if (p.telemetry_period_ms < 1) return E::kTelemetryPeriod;
+  if (!scan_config_ok(p.scan) || p.scan_step_period_ms < 1 || p.scan_step_period_ms > kMaxStepPeriodMs ||
+      p.scan_batch_max_age_ms < 1)
+    return E::kScan;
+  return E::kOk;
+}
+
+Controller::Controller(const ControllerParams& params)
+    : p_(params), param_error_(validate(params)), pid_{Pid(params.pid), Pid(params.pid)}, scan_(params.scan) {
+  memset(&s_, 0, sizeof(s_));  // State is plain data; a loop is far smaller on the AVR than per-field stores
+  s_.mode = Mode::kBoot;
+  s_.step_period_ms = p_.scan_step_period_ms;
+  s_.console = p_.console_mode;
+  s_.cos2_trip = s_.cos2_clear = 1;
+  s_.telem_period_us = static_cast<uint32_t>(p_.telemetry_period_ms > 0 ? p_.telemetry_period_ms : 50) * 1000u;
+  if (param_error_ == ControllerParamError::kOk) {
+    s_.rad_per_count = kTwoPi / static_cast<real>(p_.encoder_counts_per_rev);
+    s_.duty_per_volt = static_cast<real>(kCommandMax) / p_.supply_voltage_v;
+    s_.max_counts_per_s = p_.encoder_max_radps / s_.rad_per_count;
+    s_.yaw_per_wheel_rad = p_.geometry.wheel_radius_m / p_.geometry.track_m;
+    s_.inv_speed_tau = p_.speed_filter_tau_s > 0 ? 1.0f / p_.speed_filter_tau_s : 0.0f;
+    const real c_trip = cosf(p_.tilt_limit_rad);
+    const real c_clear = cosf(p_.tilt_limit_rad - p_.tilt_hysteresis_rad);
+    s_.cos2_trip = c_trip * c_trip;
+    s_.cos2_clear = c_clear * c_clear;
+    s_.scanning = s_.console;
+    s_.faults_latched = kFaultReset;
+  } else {
+    s_.faults_active = kFaultConfig;
+    s_.faults_latched = kFaultConfig | kFaultReset;
+  }
+  s_.faults_unsent = s_.faults_latched;
+  if (!s_.console) {
+    // The first byte out is a delimiter: it ends whatever partial frame the receiver holds from before
+    // the reset, so the first real frame is not lost.
+    s_.frame[0] = 0;
+    s_.frame_len = 1;
+  }
+  out_.step_dir_cw = p_.scan_dir_cw;
+}
+
+void Controller::remember_inputs(const ControllerInputs& in) {
+  Sensed& d = s_.sensed;
+  d.encoder_counts[0] = in.encoder_counts[0];
+  d.encoder_counts[1] = in.encoder_counts[1];
+  d.gyro_z_radps = in.gyro_z_radps;
+  memcpy(d.accel_mps2, in.accel_mps2, sizeof(d.accel_mps2));
+  d.temperature_c = in.temperature_c;
+  memcpy(d.current_ma, in.current_ma, sizeof(d.current_ma));
+  memcpy(d.gas_adc, in.gas_adc, sizeof(d.gas_adc));
+  d.imu_valid = in.imu_valid;
+  d.temperature_valid = in.temperature_valid;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Faults and modes
+
+void Controller::raise_event(uint16_t bits) {
+  s_.faults_unsent |= static_cast<uint16_t>(bits & ~s_.faults_latched);
+  s_.faults_latched |= bits;
+}
+
+void Controller::set_condition(uint16_t bit, bool present) {
+  if (present) {
+    raise_event(bit);
+    s_.faults_active |= bit;
+  } else {
+    s_.faults_active &= static_cast<uint16_t>(~bit);
+  }
+}
+
+void Controller::enter_mode(Mode m) {
+  s_.mode = m;
+  s_.manual_armed = false;
+  s_.setpoint_radps[0] = s_.setpoint_radps[1] = 0;
+  pid_[0].reset();
+  pid_[1].reset();
+  if (m == Mode::kHold || m == Mode::kBoot) s_.cmd[0] = s_.cmd[1] = 0;
+  s_.last_cmd_ms = ms16();
+}
+
+bool Controller::joystick_centred(const ControllerInputs& in) const {
+  return joystick_to_command(in.throttle_adc, p_.joystick_dead_zone) == 0 &&
+         joystick_to_command(in.steer_adc, p_.joystick_dead_zone) == 0;
+}
+
+bool Controller::closed_loop() const {
+  return s_.mode == Mode::kAuto || (s_.mode == Mode::kManual && s_.manual_armed && p_.manual_closed_loop);
+}
+
+void Controller::set_wheel_setpoints(real left_radps, real right_radps) {
+  if (!finite_bits(left_radps) || !finite_bits(right_radps)) return;
+  // Limit both sides by the same factor: the ratio, i.e. the turning radius, is kept.
+  const real m = max_of(abs_of(left_radps), abs_of(right_radps));
+  if (m > p_.max_wheel_speed_radps) {
+    const real k = p_.max_wheel_speed_radps / m;
+    left_radps *= k;
+    right_radps *= k;
+  }
+  s_.setpoint_radps[0] = left_radps;
+  s_.setpoint_radps[1] = right_radps;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Commands
+
+void Controller::feed_byte(uint8_t byte) {
+  Message m;
+  if (decoder_.feed(byte, m) == proto::DecodeStatus::kMessage) handle_command(m);
+}
+
+void Controller::push_ack(const Message& m, AckResult r) {
+  if (s_.console) return;
+  if (s_.ack_count >= kAckQueue) {
+    ++s_.tx_dropped;
+    return;
+  }
+  s_.acks[s_.ack_count++] = proto::Ack{static_cast<uint8_t>(m.type), m.seq, static_cast<uint8_t>(r)};
+}
+
+void Controller::handle_command(const Message& m) {
+  if (!proto::is_command_type(m.type)) return;  // an uplink message echoed back: not for us
+  s_.last_cmd_ms = ms16();  // any valid command proves the link alive
+  const bool ok_params = param_error_ == ControllerParamError::kOk;
+  AckResult r = AckResult::kOk;
+  bool always_ack = true;
+  switch (m.type) {
+    case MsgType::kSetWheelSpeeds:
+      always_ack = false;
+      if (s_.mode != Mode::kAuto) {
+        r = AckResult::kRefused;
+      } else {
+        set_wheel_setpoints(static_cast<real>(m.set_wheel_speeds.left_crad_s) * 0.01f,
+                            static_cast<real>(m.set_wheel_speeds.right_crad_s) * 0.01f);
+      }
+      break;
+    case MsgType::kSetTwist:
+      always_ack = false;
+      if (s_.mode != Mode::kAuto) {
+        r = AckResult::kRefused;
+      } else {
+        const WheelSpeeds w = diff_drive_inverse(p_.geometry, static_cast<real>(m.set_twist.v_mm_s) * 0.001f,
+                                                 static_cast<real>(m.set_twist.omega_mrad_s) * 0.001f);
+        set_wheel_setpoints(w.left_radps, w.right_radps);
+      }
+      break;
+    case MsgType::kHeartbeat: always_ack = false; break;
+    case MsgType::kSetMode: {
+      const uint8_t v = m.set_mode.mode;
+      if (v < static_cast<uint8_t>(Mode::kManual) || v > static_cast<uint8_t>(Mode::kHold)) {
+        r = AckResult::kBadValue;
+        break;
+      }
+      const Mode want = static_cast<Mode>(v);
+      if (want != Mode::kHold && (!ok_params || (s_.faults_latched & kFaultTilt))) {
+        r = AckResult::kRefused;
+        break;
+      }
+      if (want != s_.mode) enter_mode(want);
+      break;
+    }
+    case MsgType::kSetPidGains: {
+      const PidGains g{static_cast<real>(m.set_pid_gains.kp_mv_per_radps) * 0.001f,
+                       static_cast<real>(m.set_pid_gains.ki_mv_per_rad) * 0.001f,
+                       static_cast<real>(m.set_pid_gains.kd_mv_per_radps2) * 0.001f};
+      pid_[0].set_gains(g);
+      pid_[1].set_gains(g);
+      break;
+    }
+    case MsgType::kScanControl: {
+      const uint8_t run = m.scan_control.run;
+      const uint16_t period = m.scan_control.step_period_ms;
+      if (run > 1 || period > kMaxStepPeriodMs) {
+        r = AckResult::kBadValue;
+        break;
+      }
+      if (!ok_params) {
+        r = AckResult::kRefused;
+        break;
+      }
+      if (period != 0) s_.step_period_ms = period;
+      if (run && !s_.scanning) {
+        s_.scanning = true;
+        s_.awaiting_range = false;
+        s_.last_step_ms = static_cast<uint16_t>(ms16() - s_.step_period_ms);  // step at the next loop
+      } else if (!run) {
+        s_.scanning = false;
+        s_.awaiting_range = false;
+        set_condition(kFaultRangeTimeout, false);
+      }
+      break;
+    }
+    case MsgType::kClearFaults: {
+      const uint16_t mask = m.clear_faults.mask;
+      const uint16_t clearable = static_cast<uint16_t>(mask & s_.faults_latched & ~s_.faults_active);
+      s_.faults_latched &= static_cast<uint16_t>(~clearable);
+      s_.faults_unsent &= static_cast<uint16_t>(~clearable);
+      if (clearable & kFaultStallLeft) s_.stall_timing[0] = false;
+      if (clearable & kFaultStallRight) s_.stall_timing[1] = false;
+      if (mask & s_.faults_latched & s_.faults_active) r = AckResult::kStillActive;
+      break;
+    }
+    default: return;
+  }
+  if (always_ack || r != AckResult::kOk) push_ack(m, r);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The loop
+
+const ControllerOutputs& Controller::step(const ControllerInputs& in) {
+  out_.step_pulse = false;
+  if (!s_.started) {
+    s_.started = true;
+    s_.last_us = in.now_us;
+    s_.last_counts[0] = in.encoder_counts[0];
+    s_.last_counts[1] = in.encoder_counts[1];
+    s_.odom_counts[0] = in.encoder_counts[0];
+    s_.odom_counts[1] = in.encoder_counts[1];
+    remember_inputs(in);
+    out_.left = bridge_encode(0);
+    out_.right = bridge_encode(0);
+    out_.loop_ok = param_error_ == ControllerParamError::kOk;
+    return out_;
+  }
+  const uint32_t dt_us = in.now_us - s_.last_us;  // modulo 2^32: wrap-safe
+  s_.last_us = in.now_us;
+  remember_inputs(in);
+  if (dt_us > s_.loop_period_max_us) s_.loop_period_max_us = dt_us;
+  if (in.loop_exec_us > s_.loop_exec_max_us) s_.loop_exec_max_us = in.loop_exec_us;
+  s_.ms_rem_us += dt_us;
+  s_.time_ms += s_.ms_rem_us / 1000u;
+  s_.ms_rem_us %= 1000u;
+  s_.geiger_total += in.geiger_pulses;
+
+  const bool ok_params = param_error_ == ControllerParamError::kOk;
+  const bool overrun = dt_us > p_.loop_overrun_us;
+  if (overrun) raise_event(kFaultLoopOverrun);
+  out_.loop_ok = ok_params && !overrun;
+  // Telemetry at a fixed rate, even with bad parameters (the companion must see kFaultConfig).
+  s_.telem_accum_us += dt_us;
+  if (s_.telem_accum_us >= s_.telem_period_us) {
+    s_.telemetry_due = true;
+    s_.telem_accum_us -= s_.telem_period_us;
+    if (s_.telem_accum_us >= s_.telem_period_us) s_.telem_accum_us = 0;  // far behind: do not burst
+  }
+  if (!ok_params) {
+    out_.left = bridge_encode(0);
+    out_.right = bridge_encode(0);
+    return out_;
+  }
+
+  check_sensors(in);
+  if (s_.mode == Mode::kAuto && since_ms(s_.last_cmd_ms) >= p_.command_timeout_ms) {
+    raise_event(kFaultCommandTimeout);
+    enter_mode(Mode::kHold);
+  }
+  if (s_.mode == Mode::kBoot && p_.boot_to_manual && joystick_centred(in)) {
+    enter_mode(Mode::kManual);
+  }
+  if (s_.mode == Mode::kManual && joystick_centred(in)) {
+    s_.manual_armed = true;
+    // The operator letting go of the stick acknowledges a stall (a robot without a companion cannot send
+    // ClearFaults); the side drives again on the next push.
+    s_.faults_latched &= static_cast<uint16_t>(~(kFaultStallLeft | kFaultStallRight));
+  }
+
+  s_.ctrl_accum_us += dt_us;
+  if (s_.ctrl_accum_us >= p_.control_period_us) {
+    control_tick(in, s_.ctrl_accum_us);
+    s_.ctrl_accum_us = 0;
+  }
+
+  // Pin duties, every step (a mode change shows at once, not at the next control tick).
+  const bool hold = s_.mode == Mode::kHold;
+  const bool brake_zero = hold || closed_loop();
+  const BridgeOutput bl = bridge_encode(s_.cmd[0], brake_zero, p_.deadband_duty);
+  const BridgeOutput br = bridge_encode(s_.cmd[1], brake_zero, p_.deadband_duty);
+  // A stalled side is switched off (coast), even in HOLD: a stalled motor must not be kept shorted either.
+  out_.left = (s_.faults_latched & kFaultStallLeft) ? bridge_encode(0) : bl;
+  out_.right = (s_.faults_latched & kFaultStallRight) ? bridge_encode(0) : br;
+
+  if (s_.scanning) scan_step(in);
+  return out_;
+}
+
+void Controller::check_sensors(const ControllerInputs& in) {
+  if (p_.sensors & kSensorImu) {
+    const bool finite = finite_bits(in.gyro_z_radps) && finite_bits(in.accel_mps2[0]) &&
+                        finite_bits(in.accel_mps2[1]) && finite_bits(in.accel_mps2[2]);
+    const bool imu_ok = in.imu_valid && finite;
+    set_condition(kFaultImuInvalid, !imu_ok);
+    bool stuck = false;
+    if (imu_ok && p_.imu_stuck_ms > 0) {
+      // A 16-bit fingerprint of the raw readings instead of a copy: real sensor noise changes it every sample.
+      uint16_t fp = crc16_ccitt(reinterpret_cast<const uint8_t*>(&in.gyro_z_radps), sizeof(real));
+      fp = crc16_ccitt(reinterpret_cast<const uint8_t*>(in.accel_mps2), sizeof(in.accel_mps2), fp);
+      if (fp != s_.imu_fingerprint) {
+        s_.imu_fingerprint = fp;
+        s_.imu_same_since_ms = ms16();
+      } else {
+        // Once stuck, stuck until the readings change (the 16-bit timer may wrap meanwhile).
+        stuck = (s_.faults_active & kFaultImuStuck) || since_ms(s_.imu_same_since_ms) >= p_.imu_stuck_ms;
+      }
+    }
+    set_condition(kFaultImuStuck, stuck);
+    if (imu_ok && !stuck) {
+      // Tilt from the gravity direction without acos or a division: angle > limit ⇔ az < |a| cos(limit).
+      const real ax = in.accel_mps2[0], ay = in.accel_mps2[1], az = in.accel_mps2[2];
+      const real a2 = ax * ax + ay * ay + az * az;
+      if (a2 >= kTiltMinAccel2 && a2 <= kTiltMaxAccel2) {
+        const real az2 = az * az;
+        const bool beyond = az <= 0 || az2 < s_.cos2_trip * a2;
+        const bool below_clear = az > 0 && az2 > s_.cos2_clear * a2;
+        if (beyond) {
+          if (!s_.tilt_timing) {
+            s_.tilt_timing = true;
+            s_.tilt_since_ms = ms16();
+          }
+          if (since_ms(s_.tilt_since_ms) >= p_.tilt_persist_ms &&
+              !(s_.faults_active & kFaultTilt)) {
+            set_condition(kFaultTilt, true);
+            if (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) enter_mode(Mode::kHold);
+          }
+        } else {
+          s_.tilt_timing = false;
+          if (below_clear) set_condition(kFaultTilt, false);
+        }
+      }
+    }
+  }
+  if (p_.sensors & kSensorGas) {
+    bool bad = false;
+    for (int i = 0; i < 2; ++i) bad = bad || in.gas_adc[i] < p_.gas_adc_min || in.gas_adc[i] > p_.gas_adc_max;
+    set_condition(kFaultGasAdcRange, bad);
+  }
+  if (p_.sensors & kSensorTemperature) {
+    set_condition(kFaultTemperatureInvalid, !in.temperature_valid || !finite_bits(in.temperature_c));
+  }
+}
+
+void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
+  const real dt_s = static_cast<real>(dt_us) * 1e-6f;
+  const real inv_dt = 1e6f / static_cast<real>(dt_us);  // the one division per tick
+  const real alpha = s_.inv_speed_tau > 0 ? min_of(1.0f, dt_s * s_.inv_speed_tau) : 1.0f;
+  const real max_counts = s_.max_counts_per_s * dt_s;
+  for (int s = 0; s < 2; ++s) {
+    const uint32_t mag = count_distance(in.encoder_counts[s], s_.last_counts[s]);
+    const bool negative =
+        static_cast<uint32_t>(in.encoder_counts[s]) - static_cast<uint32_t>(s_.last_counts[s]) > 0x7FFFFFFFu;
+    s_.last_counts[s] = in.encoder_counts[s];
+    if (static_cast<real>(mag) > max_counts) {
+      raise_event(kFaultEncoderJump);
+      continue;
+    }
+    const real dtheta = (negative ? -static_cast<real>(mag) : static_cast<real>(mag)) * s_.rad_per_count;
+    s_.speed_radps[s] += alpha * (dtheta * inv_dt - s_.speed_radps[s]);
+  }
+
+  // Targets per mode.
+  int16_t target[2] = {0, 0};
+  if (s_.mode == Mode::kManual && s_.manual_armed) {
+    const SideCommands sc = joystick_mix(in.throttle_adc, in.steer_adc, p_.joystick_dead_zone);
+    if (p_.manual_closed_loop) {
+      const real k = p_.manual_max_speed_radps * (1.0f / static_cast<real>(kCommandMax));
+      s_.setpoint_radps[0] = static_cast<real>(sc.left) * k;
+      s_.setpoint_radps[1] = static_cast<real>(sc.right) * k;
+    } else {
+      target[0] = sc.left;
+      target[1] = sc.right;
+    }
+  }
+  if (closed_loop()) {
+    for (int s = 0; s < 2; ++s) {
+      if (s_.setpoint_radps[s] == 0) {
+        pid_[s].reset();
+        continue;
+      }
+      const real volts = pid_[s].update(s_.setpoint_radps[s], s_.speed_radps[s], dt_s);
+      target[s] = static_cast<int16_t>(clamp_i32(round_to_i16(volts * s_.duty_per_volt), -kCommandMax, kCommandMax));
+    }
+  }
+  if (s_.mode == Mode::kHold || s_.mode == Mode::kBoot) target[0] = target[1] = 0;
+
+  const real step_f = static_cast<real>(p_.slew_duty_per_s) * dt_s;
+  const int16_t max_step = p_.slew_duty_per_s == 0 ? 0 : (step_f < 1 ? 1 : round_to_i16(step_f));
+  for (int s = 0; s < 2; ++s) {
+    const uint16_t stall_bit = s == 0 ? kFaultStallLeft : kFaultStallRight;
+    if (s_.faults_latched & stall_bit) {
+      s_.cmd[s] = 0;
+      pid_[s].reset();
+      continue;
+    }
+    s_.cmd[s] = (s_.mode == Mode::kHold || s_.mode == Mode::kBoot) ? 0 : slew_limit(s_.cmd[s], target[s], max_step);
+    // Stall: a high command while the encoder moves fewer than stall_min_counts for stall_time_ms.
+    const int16_t mag = s_.cmd[s] < 0 ? static_cast<int16_t>(-s_.cmd[s]) : s_.cmd[s];
+    if (mag < p_.stall_duty) {
+      s_.stall_timing[s] = false;
+    } else if (!s_.stall_timing[s] ||
+               count_distance(in.encoder_counts[s], s_.stall_ref_counts[s]) > p_.stall_min_counts) {
+      s_.stall_timing[s] = true;
+      s_.stall_since_ms[s] = ms16();
+      s_.stall_ref_counts[s] = in.encoder_counts[s];
+    } else if (since_ms(s_.stall_since_ms[s]) >= p_.stall_time_ms) {
+      raise_event(stall_bit);
+      s_.stall_timing[s] = false;
+      s_.cmd[s] = 0;
+      pid_[s].reset();
+    }
+  }
+}
+
+Pose2 Controller::odometry_increment() const {
+  // Differential-drive odometry over the whole interval as one constant-twist arc (integrate_exact over
+  // dt = 1 with the wheel-angle increments as the "twist"): exact while the wheel speeds were constant,
+  // and computed only when a Telemetry is built, not every loop.
+  real dtheta[2];
+  for (int s = 0; s < 2; ++s) {
+    const uint32_t du =
+        static_cast<uint32_t>(s_.sensed.encoder_counts[s]) - static_cast<uint32_t>(s_.odom_counts[s]);
+    const real mag = static_cast<real>(count_distance(s_.sensed.encoder_counts[s], s_.odom_counts[s]));
+    dtheta[s] = (du > 0x7FFFFFFFu ? -mag : mag) * s_.rad_per_count;
+  }
+  const BodyTwist arc{0.5f * p_.geometry.wheel_radius_m * (dtheta[0] + dtheta[1]), 0,
+                      s_.yaw_per_wheel_rad * (dtheta[1] - dtheta[0])};
+  return integrate_exact(Pose2{0, 0, 0}, arc, 1.0f);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scan
+
+void Controller::add_scan_point(uint16_t range_mm, uint8_t status) {
+  const bool timeout = status == proto::kScanStatusTimeout;
+  const ScanPoint pt = scan_.add_reading(range_mm, timeout ? kRangeStatusPhaseFail : status);
+  if (s_.batch_count >= proto::kMaxScanBatchPoints) {
+    ++s_.tx_dropped;
+    return;
+  }
+  int32_t cdeg = static_cast<int32_t>(pt.angle_rad * kRadToCdeg + 0.5f);
+  if (cdeg >= 36000) cdeg -= 36000;
+  if (cdeg < 0) cdeg = 0;
+  uint8_t flags = static_cast<uint8_t>(timeout ? proto::kScanStatusTimeout : (status > 14 ? 14 : status));
+  if (pt.valid) flags |= proto::kScanFlagValid;
+  if (scan_.current_info().steps == 1) flags |= proto::kScanFlagRevStart;
+  if (scan_.current_info().index_aligned) flags |= proto::kScanFlagAligned;
+  const uint16_t max_mm = scan_.max_range_mm();
+  proto::ScanPointWire& w = s_.batch[s_.batch_count];
+  w.angle_cdeg = static_cast<uint16_t>(cdeg);
+  w.range_mm = pt.valid ? (range_mm > max_mm ? max_mm : range_mm) : kScanNoReturnMm;
+  w.status_flags = flags;
+  if (s_.batch_count == 0) s_.batch_first_ms = ms16();
+  ++s_.batch_count;
+}
+
+void Controller::scan_step(const ControllerInputs& in) {
+  if (in.index_pulse) scan_.on_index();
+  if (s_.awaiting_range) {
+    if (in.range_new) {
+      s_.awaiting_range = false;
+      set_condition(kFaultRangeTimeout, false);
+      add_scan_point(in.range_mm, in.range_status);
+    } else if (since_ms(s_.last_step_ms) >= p_.range_timeout_ms) {
+      s_.awaiting_range = false;
+      set_condition(kFaultRangeTimeout, true);
+      add_scan_point(0, proto::kScanStatusTimeout);
+    }
+  }
+  if (!s_.awaiting_range && since_ms(s_.last_step_ms) >= s_.step_period_ms) {
+    out_.step_pulse = true;
+    s_.last_step_ms = ms16();
+    s_.awaiting_range = true;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Transmit
+
+void Controller::set_console(bool on) {
+  if (on == s_.console) return;
+  s_.console = on;
+  s_.frame_pos = 0;  // never mix a half frame with text
+  s_.frame_len = 0;
+  s_.ack_count = 0;
+  if (!on) {  // a delimiter first, so the receiver drops the text it has buffered as a frame
+    s_.frame[0] = 0;
+    s_.frame_len = 1;
+  }
+}
+
+uint8_t Controller::status_bits() const {
+  uint8_t s = 0;
+  if (s_.mode == Mode::kManual && s_.manual_armed) s |= kStatusManualArmed;
+  if (s_.scanning) s |= kStatusScanning;
+  if (s_.console) s |= kStatusConsole;
+  if (closed_loop()) s |= kStatusClosedLoop;
+  if (out_.loop_ok) s |= kStatusLoopOk;
+  return s;
+}
+
+bool Controller::batch_ready() const {
+  if (s_.batch_count == 0) return false;
+  if (s_.batch_count >= proto::kMaxScanBatchPoints || !s_.scanning) return true;
+  return since_ms(s_.batch_first_ms) >= p_.scan_batch_max_age_ms;
+}
+
+void Controller::build_telemetry(Message& m) {
+  m.type = MsgType::kTelemetry;
+  proto::Telemetry& t = m.telemetry;
+  const Sensed& in = s_.sensed;
+  const bool cl = closed_loop();
+  t.time_ms = s_.time_ms;
+  for (int s = 0; s < 2; ++s) {
+    t.wheel_speed_crad_s[s] = proto::to_fixed_i16(s_.speed_radps[s], 100.0f);
+    t.wheel_setpoint_crad_s[s] = cl ? proto::to_fixed_i16(s_.setpoint_radps[s], 100.0f) : 0;
+    t.duty[s] = bridge_signed_duty(s == 0 ? out_.left : out_.right);
+    t.current_ma[s] = in.current_ma[s];
+    t.encoder_counts[s] = in.encoder_counts[s];
+    t.gas_adc[s] = in.gas_adc[s];
+  }
+  const Pose2 inc = odometry_increment();
+  t.odom_dx_mm = proto::to_fixed_i16(inc.x_m, 1000.0f);
+  t.odom_dy_mm = proto::to_fixed_i16(inc.y_m, 1000.0f);
+  t.odom_dyaw_mrad = proto::to_fixed_i16(inc.yaw_rad, 1000.0f);
+  s_.odom_counts[0] = in.encoder_counts[0];
+  s_.odom_counts[1] = in.encoder_counts[1];
+  const bool imu_ok = !(s_.faults_active & kFaultImuInvalid) && in.imu_valid;
+  t.gyro_z_mrad_s = imu_ok ? proto::to_fixed_i16(in.gyro_z_radps, 1000.0f) : proto::kNotAvailableI16;
+  for (int i = 0; i < 3; ++i) {
+    t.accel_mm_s2[i] = imu_ok ? proto::to_fixed_i16(in.accel_mps2[i], 1000.0f) : proto::kNotAvailableI16;
+  }
+  if (imu_ok) {
+    const real ax = in.accel_mps2[0], ay = in.accel_mps2[1];
+    const real tilt = atan2f(sqrtf(ax * ax + ay * ay), in.accel_mps2[2]);  // 0..π, telemetry rate only
+    t.tilt_mrad = static_cast<uint16_t>(tilt * 1000.0f + 0.5f);
+  } else {
+    t.tilt_mrad = 0xFFFFu;
+  }
+  t.geiger_counts = s_.geiger_total;
+  t.temperature_cdeg_c = (in.temperature_valid && finite_bits(in.temperature_c))
+                             ? proto::to_fixed_i16(in.temperature_c, 100.0f)
+                             : proto::kNotAvailableI16;
+  t.mode = static_cast<uint8_t>(s_.mode);
+  t.status = status_bits();
+  t.faults_active = s_.faults_active;
+  t.faults_latched = s_.faults_latched;
+  t.loop_period_us_max = sat_u16(s_.loop_period_max_us);
+  t.loop_exec_us_max = s_.loop_exec_max_us;
+  s_.loop_period_max_us = 0;
+  s_.loop_exec_max_us = 0;
+  t.rx = decoder_.counters();
+  t.tx_dropped = s_.tx_dropped;
+}
+
+bool Controller::build_next_frame() {
+  s_.frame_pos = 0;
+  s_.frame_len = 0;
+  if (s_.console) {
+    // The sketch's Serial Monitor lines for valid points; nothing else is printed.
+    while (s_.batch_count > 0 && s_.frame_len == 0) {
+      const proto::ScanPointWire pt = s_.batch[0];
+      --s_.batch_count;
+      memmove(s_.batch, s_.batch + 1, s_.batch_count * sizeof(s_.batch[0]));
+      if (!(pt.status_flags & proto::kScanFlagValid)) continue;
+      const int n = format_console_line(reinterpret_cast<char*>(s_.frame), sizeof(s_.frame) - 2,
+                                        static_cast<real>(pt.angle_cdeg) * 0.01f, pt.range_mm);
+      if (n <= 0) continue;
+      s_.frame[n] = '\r';
+      s_.frame[n + 1] = '\n';
+      s_.frame_len = static_cast<uint8_t>(n + 2);
+    }
+    s_.telemetry_due = false;
+    s_.faults_unsent = 0;
+    return s_.frame_len > 0;
+  }
+  Message m;
+  m.seq = s_.tx_seq;
+  if (s_.faults_unsent) {
+    m.type = MsgType::kFaultEvent;
+    m.fault_event = proto::FaultEvent{s_.time_ms, s_.faults_unsent, s_.faults_active, s_.faults_latched};
+    s_.faults_unsent = 0;
+  } else if (s_.ack_count > 0) {
+    m.type = MsgType::kAck;
+    m.ack = s_.acks[0];
+    --s_.ack_count;
+    memmove(s_.acks, s_.acks + 1, s_.ack_count * sizeof(s_.acks[0]));
+  } else if (batch_ready()) {
+    m.type = MsgType::kScanBatch;
+    m.scan_batch.count = s_.batch_count;
+    memcpy(m.scan_batch.points, s_.batch, s_.batch_count * sizeof(s_.batch[0]));
+    s_.batch_count = 0;
+  } else if (s_.telemetry_due) {
+    build_telemetry(m);
+    s_.telemetry_due = false;
+  } else {
+    return false;
+  }
+  s_.frame_len = static_cast<uint8_t>(proto::encode_frame(m, s_.frame, sizeof(s_.frame)));
+  ++s_.tx_seq;
+  return s_.frame_len > 0;
+}
+
+size_t Controller::take_tx(uint8_t* buf, size_t n) {
+  if (buf == nullptr) return 0;
+  size_t done = 0;
+  while (done < n) {
+    if (s_.frame_pos >= s_.frame_len && !build_next_frame()) break;
+    size_t k = static_cast<size_t>(s_.frame_len - s_.frame_pos);
+    if (k > n - done) k = n - done;
+    memcpy(buf + done, s_.frame + s_.frame_pos, k);
+    s_.frame_pos = static_cast<uint8_t>(s_.frame_pos + k);
+    done += k;
+  }
+  return done;
+}
+
+}  // namespace core

@@ -1,0 +1,341 @@
+#pragma once
+/// \file controller.h
+/// core::Controller — the robot's low-level brain: everything the Arduino Uno firmware decides, as a pure
+/// step function with no hardware access, so that the same code runs on the Uno, inside simavr, and
+/// in-process in the host simulator (and every host test of it tests what is flashed).
+///
+/// One loop of the firmware (or of the simulator, at the same rate):
+///
+///     static ControllerInputs in;  // static: on the AVR it is then its own initial image, no copy in RAM
+///     in.now_us = micros(); encoder counts (copied with interrupts off), IMU, ADCs, flags; range_new and
+///     index_pulse set when the range reading / magnet edge arrived since the previous loop
+///     while (Serial.available()) ctrl.feed_byte(Serial.read());
+///     const ControllerOutputs& out = ctrl.step(in);
+///     analogWrite(L_IN1, out.left.in1_duty) ... (four pins); if out.step_pulse: one step pulse, then
+///     start one range measurement (its result is the reading of that step)
+///     n = ctrl.take_tx(buf, Serial.availableForWrite()); Serial.write(buf, n);
+///     in.loop_exec_us = micros() - start_of_loop;
+///     if (out.loop_ok) wdt_reset();
+///
+/// The host simulator runs the same object in process at the same loop rate: it fills ControllerInputs from
+/// its sensor models (time from the simulation clock), passes the companion's encoded commands to
+/// feed_byte(), hands take_tx() bytes to the companion's proto::HostDecoder, and turns the pin duties into
+/// motor voltages with core::bridge_voltage_v / bridge_is_open_circuit. Under simavr the same logic runs as
+/// the flashed firmware. docs/protocol.md describes the serial side and the behaviour the companion sees.
+///
+/// Modes (proto::Mode): BOOT (after reset: motors coast, waits for SetMode), MANUAL (the paper's joystick,
+/// open-loop duty by default, see ControllerParams::manual_closed_loop; armed only once the stick has been
+/// seen centred), AUTO (wheel-speed or (v, ω) setpoints over serial, closed-loop PID per side; 500 ms
+/// without a valid command → HOLD), HOLD (both bridges brake).
+///
+/// Closed loop: per side, speed from encoder count differences over the control period, low-pass filtered,
+/// core::Pid in volts at control_period_us (≥ 200 Hz by default), volts → duty (·255/supply), slew limit,
+/// deadband compensation and the TA6586 pin encoding (core::bridge_encode). A zero setpoint is a stop: the
+/// command slews to 0 and the bridge brakes; the PID is reset.
+///
+/// Memory: all storage inside the object (no heap); sizeof is reported by scripts/controller-avr-size.
+#include "core/hbridge.h"
+#include "core/joystick.h"
+#include "core/kinematics.h"
+#include "core/pid.h"
+#include "core/pose.h"
+#include "core/protocol.h"
+#include "core/scan.h"
+
+namespace core {
+
+/// Fault bits of Telemetry.faults_active / faults_latched and FaultEvent. "Condition" faults are active
+/// while their cause is present; "event" faults are only latched. All stay latched until ClearFaults.
+enum FaultBit : uint16_t {
+  kFaultCommandTimeout = 1u << 0,      ///< event: AUTO without a valid command for command_timeout_ms → HOLD
+  kFaultTilt = 1u << 1,                ///< condition: inclination beyond tilt_limit_rad → HOLD; blocks MANUAL/AUTO
+  kFaultStallLeft = 1u << 2,           ///< event: left side stalled; off (coast) until cleared (or, in
+                                       ///< MANUAL, until the joystick is centred)
+  kFaultStallRight = 1u << 3,          ///< event: right side stalled; same
+  kFaultImuInvalid = 1u << 4,          ///< condition: IMU reports invalid, or a reading is NaN/infinite
+  kFaultImuStuck = 1u << 5,            ///< condition: IMU readings bit-identical for imu_stuck_ms
+  kFaultRangeTimeout = 1u << 6,        ///< condition: no range reading within range_timeout_ms of a step
+  kFaultGasAdcRange = 1u << 7,         ///< condition: a gas ADC reading outside [gas_adc_min, gas_adc_max]
+  kFaultEncoderJump = 1u << 8,         ///< event: an encoder moved faster than encoder_max_radps (sample ignored)
+  kFaultLoopOverrun = 1u << 9,         ///< event: a step came more than loop_overrun_us after the previous one
+  kFaultTemperatureInvalid = 1u << 10, ///< condition: temperature reading invalid or not finite
+  kFaultReset = 1u << 14,              ///< event: the controller (re)started — the companion sees a reboot
+  kFaultConfig = 1u << 15,             ///< condition: ControllerParams invalid; the controller stays in BOOT
+};
+
+/// Status bits of Telemetry.status.
+enum StatusBit : uint8_t {
+  kStatusManualArmed = 1u << 0,  ///< MANUAL and the joystick has been seen centred: it drives
+  kStatusScanning = 1u << 1,     ///< the range scan is running
+  kStatusConsole = 1u << 2,      ///< console (text) output instead of binary frames
+  kStatusClosedLoop = 1u << 3,   ///< the wheels are under PID speed control now
+  kStatusLoopOk = 1u << 4,       ///< the last step was healthy (loop_ok)
+};
+
+/// Sensors fitted (ControllerParams::sensors): only fitted sensors raise faults.
+enum SensorBit : uint8_t {
+  kSensorImu = 1u << 0,
+  kSensorGas = 1u << 1,
+  kSensorTemperature = 1u << 2,
+};
+
+/// Constant configuration. Defaults: Table 1 geometry, the §4.4 PID gains, a 12 V supply and the
+/// assumptions noted per field.
+struct ControllerParams {
+  DriveGeometry geometry = DriveGeometry{0.075f, 0.24f};  ///< wheel radius R and track C (m), Table 1
+  /// Encoder counts per wheel revolution, all edges (-), ≥ 1. Assumed: 12 CPR behind 30:1 (sim default).
+  uint16_t encoder_counts_per_rev = 360;
+  real supply_voltage_v = 12.0f;  ///< motor supply (V), > 0: PID volts → duty = V·255/supply
+  /// Wheel-speed PID (output in V, error in rad/s): §4.4 gains, limits ±supply, derivative filter 20 ms.
+  PidConfig pid = PidConfig{PidGains{0.5f, 0.1f, 0.05f}, -12.0f, 12.0f, 0.02f};
+  real speed_filter_tau_s = 0.02f;       ///< first-order low-pass on the encoder speed (s), ≥ 0 (0 = raw)
+  real max_wheel_speed_radps = 30.0f;    ///< setpoint limit (rad/s), > 0; (v, ω) keep their ratio when limited
+  uint16_t control_period_us = 5000;     ///< PID rate: one update per period (µs), 1000..50000 (200 Hz)
+  uint16_t slew_duty_per_s = 1020;       ///< command slew limit (duty units per s), 0 = none (255 in 0.25 s)
+  uint8_t deadband_duty = 0;             ///< bridge deadband compensation (duty), 0 = the paper's sketch
+  int16_t joystick_dead_zone = kPaperDeadZone;  ///< the paper's |s| < 20 → 0
+  /// MANUAL: false = open-loop duty from joystick_mix exactly like the paper (zero = coast); true = the
+  /// mixed commands ±255 scale setpoints ±manual_max_speed_radps under PID (zero = brake).
+  bool manual_closed_loop = false;
+  real manual_max_speed_radps = 20.0f;   ///< full stick in closed-loop MANUAL (rad/s), > 0
+  /// Leave BOOT for MANUAL by itself once the joystick reads centred (for a robot without a companion,
+  /// e.g. the paper's Serial Monitor set-up). false: BOOT waits for SetMode.
+  bool boot_to_manual = false;
+  uint16_t command_timeout_ms = 500;     ///< AUTO link timeout (ms), ≥ 1
+  real tilt_limit_rad = 0.5235988f;      ///< inclination that stops the robot (rad), (0, π/2); 30°
+  real tilt_hysteresis_rad = 0.0872665f; ///< the tilt condition clears below limit − this (rad), ≥ 0; 5°
+  uint16_t tilt_persist_ms = 100;        ///< the inclination must exceed the limit this long (ms) (bumps)
+  uint8_t stall_duty = 150;              ///< |duty| at or above which a motor must turn (duty), ≥ 1
+  uint16_t stall_time_ms = 500;          ///< how long it may not turn (ms), ≥ 1
+  uint8_t stall_min_counts = 2;          ///< counts it must move within stall_time_ms (-)
+  real encoder_max_radps = 200.0f;       ///< faster apparent wheel speeds are encoder glitches (rad/s), > 0
+  uint16_t imu_stuck_ms = 1000;          ///< bit-identical IMU readings this long = stuck (ms), 0 = no check
+  uint16_t range_timeout_ms = 200;       ///< range reading expected this soon after a step (ms), ≥ 1
+  uint16_t gas_adc_min = 5;              ///< gas ADC readings below are a sensor fault (open/short) (counts)
+  uint16_t gas_adc_max = 1018;           ///< gas ADC readings above are a sensor fault (counts)
+  uint8_t sensors = kSensorImu | kSensorGas | kSensorTemperature;  ///< SensorBit: which sensors are fitted
+  uint32_t loop_overrun_us = 50000;      ///< a longer gap between steps is a loop fault (µs), ≥ control period
+  uint16_t telemetry_period_ms = 50;     ///< Telemetry period (ms), ≥ 1 (20 Hz)
+  ScanConfig scan = ScanConfig{kTwoPi / 200.0f, 2.0f};  ///< 1.8° stepper, the sketch's maxdist 2 m
+  uint16_t scan_step_period_ms = 20;     ///< default time between stepper steps (ms), 1..10000
+  uint16_t scan_batch_max_age_ms = 200;  ///< a ScanBatch is sent when full or when its first point is this old
+  bool scan_dir_cw = true;               ///< stepper DIR level (the sketch: HIGH = clockwise)
+  /// Console mode: the scan starts at power-up and each valid point is printed as the sketch's
+  /// "angle,range," line (\r\n) for the Arduino Serial Monitor; no binary frames are sent.
+  bool console_mode = false;
+};
+
+/// Which ControllerParams field failed validation.
+enum class ControllerParamError : uint8_t {
+  kOk = 0,
+  kGeometry,
+  kEncoderCounts,
+  kSupplyVoltage,
+  kPid,
+  kSpeedFilter,
+  kMaxWheelSpeed,
+  kControlPeriod,
+  kManualMaxSpeed,
+  kCommandTimeout,
+  kTilt,
+  kStall,
+  kEncoderMax,
+  kRangeTimeout,
+  kGasAdcRange,
+  kLoopOverrun,
+  kTelemetryPeriod,
+  kScan,
+};
+
+/// Checks every ControllerParams field against the range in its comment; returns the first failure.
+ControllerParamError validate(const ControllerParams& p);
+
+/// What the firmware reads each loop. Index 0 = left side, 1 = right side.
+struct ControllerInputs {
+  uint32_t now_us = 0;                     ///< monotonic time (µs), e.g. micros(); wraps (differences are used)
+  int32_t encoder_counts[2] = {0, 0};      ///< cumulative encoder counts, + = forward (wrap-safe)
+  real gyro_z_radps = 0;                   ///< IMU yaw rate (rad/s), + = counter-clockwise
+  real accel_mps2[3] = {0, 0, kGravity_mps2};  ///< IMU specific force, body x, y, z (m/s²); level: (0, 0, +g)
+  bool imu_valid = false;                  ///< the IMU read succeeded this loop
+  uint16_t throttle_adc = 512;             ///< joystick throttle (the paper's VRy on A0), 0..1023, 1023 = forward
+  uint16_t steer_adc = 512;                ///< joystick steer (VRx), 0..1023, 1023 = right
+  uint16_t gas_adc[2] = {512, 512};        ///< gas sensor ADC counts (e.g. MQ-4 methane, MQ-7 CO), 0..1023
+  uint16_t geiger_pulses = 0;              ///< Geiger pulses since the previous step
+  real temperature_c = 20.0f;              ///< temperature (°C)
+  bool temperature_valid = false;          ///< the temperature reading is good
+  int16_t current_ma[2] = {proto::kNotAvailableI16, proto::kNotAvailableI16};  ///< motor currents (mA), if measured
+  uint16_t range_mm = 0;                   ///< VL53L0X RangeMilliMeter of the new reading
+  uint8_t range_status = 0;                ///< its RangeStatus (4 = phase fail / no return)
+  bool range_new = false;                  ///< a reading completed since the previous step (taken after the last step)
+  bool index_pulse = false;                ///< the scanner's index magnet (D8) fired since the previous step
+  uint16_t loop_exec_us = 0;               ///< how long the previous loop body took (µs), 0 if not measured
+};
+
+/// What the firmware applies after each step.
+struct ControllerOutputs {
+  BridgeOutput left = BridgeOutput{0, 0, BridgeMode::kCoast};   ///< left TA6586: IN1/IN2 analogWrite duties
+  BridgeOutput right = BridgeOutput{0, 0, BridgeMode::kCoast};  ///< right TA6586
+  bool step_pulse = false;  ///< make one stepper step now (then start one range measurement)
+  bool step_dir_cw = true;  ///< level of the stepper DIR pin (true = HIGH)
+  bool loop_ok = false;     ///< the loop is healthy: kick the hardware watchdog (never kick when false)
+};
+
+/// The controller. Not thread-safe: call feed_byte, step and take_tx from the main loop (an ISR may only
+/// queue bytes). Not copyable.
+class Controller {
+ public:
+  /// Invalid params (validate() ≠ kOk) leave the controller inert: it stays in BOOT with the motors off,
+  /// kFaultConfig active, and refuses MANUAL/AUTO.
+  explicit Controller(const ControllerParams& params = ControllerParams{});
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
+
+  /// Feeds one received serial byte; complete commands are applied at once (at the time of the last step).
+  void feed_byte(uint8_t byte);
+
+  /// One loop: reads the inputs, runs the failsafes, the control law at its fixed rate and the scan, and
+  /// returns the outputs (valid until the next step). The first call only initialises (motors coast).
+  const ControllerOutputs& step(const ControllerInputs& in);
+
+  /// Copies up to n bytes of pending output (frames, or console text) into buf and returns the count.
+  /// Frames are produced on demand in the order: FaultEvent, Ack, ScanBatch, Telemetry; when the link is
+  /// slower than the data, Telemetry is sent late with fresh values and excess scan points are dropped
+  /// (counted in tx_dropped). buf may be null only when n == 0.
+  size_t take_tx(uint8_t* buf, size_t n);
+
+  /// Switches console (text) output on or off at run time.
+  void set_console(bool on);
+
+  // --- introspection (host simulator, tests, firmware diagnostics)
+  proto::Mode mode() const { return s_.mode; }
+  uint16_t faults_active() const { return s_.faults_active; }
+  uint16_t faults_latched() const { return s_.faults_latched; }
+  bool manual_armed() const { return s_.manual_armed; }
+  bool scanning() const { return s_.scanning; }
+  /// Filtered measured wheel speed of side 0 (left) or 1 (right) (rad/s).
+  real wheel_speed_radps(uint8_t side) const { return s_.speed_radps[side & 1u]; }
+  /// Wheel-speed setpoint of a side (rad/s); 0 outside closed-loop driving.
+  real setpoint_radps(uint8_t side) const { return s_.setpoint_radps[side & 1u]; }
+  /// Applied signed command of a side (−255..255).
+  int16_t command(uint8_t side) const { return s_.cmd[side & 1u]; }
+  const proto::DecoderCounters& rx_counters() const { return decoder_.counters(); }
+  const ControllerOutputs& outputs() const { return out_; }
+  ControllerParamError param_error() const { return param_error_; }
+  const ControllerParams& params() const { return p_; }
+  uint32_t time_ms() const { return s_.time_ms; }
+  uint16_t tx_dropped() const { return s_.tx_dropped; }
+  /// Odometry since the last Telemetry, in the body frame at that Telemetry: the encoder increments of both
+  /// sides (up to the last step) as one constant-twist arc (diff-drive kinematics + integrate_exact).
+  Pose2 odometry_increment() const;
+
+ private:
+  void enter_mode(proto::Mode m);
+  void remember_inputs(const ControllerInputs& in);
+  void handle_command(const proto::Message& m);
+  void push_ack(const proto::Message& m, proto::AckResult r);
+  void set_wheel_setpoints(real left_radps, real right_radps);
+  void raise_event(uint16_t bits);
+  void set_condition(uint16_t bit, bool present);
+  void check_sensors(const ControllerInputs& in);
+  /// The low 16 bits of time_ms: timers below are 16-bit (intervals up to 65 s; half the AVR code of 32-bit).
+  uint16_t ms16() const { return static_cast<uint16_t>(s_.time_ms); }
+  uint16_t since_ms(uint16_t t0) const { return static_cast<uint16_t>(ms16() - t0); }
+  void control_tick(const ControllerInputs& in, uint32_t dt_us);
+  void scan_step(const ControllerInputs& in);
+  void add_scan_point(uint16_t range_mm, uint8_t status);
+  bool joystick_centred(const ControllerInputs& in) const;
+  bool closed_loop() const;
+  bool batch_ready() const;
+  bool build_next_frame();
+  void build_telemetry(proto::Message& m);
+  uint8_t status_bits() const;
+
+  // The inputs Telemetry reports, kept from the last step.
+  struct Sensed {
+    int32_t encoder_counts[2];
+    real gyro_z_radps;
+    real accel_mps2[3];
+    real temperature_c;
+    int16_t current_ma[2];
+    uint16_t gas_adc[2];
+    bool imu_valid;
+    bool temperature_valid;
+  };
+
+  static constexpr uint8_t kAckQueue = 4;
+
+  // Every mutable scalar, in one plain struct that the constructor zeroes in one go (per-field
+  // initialisers cost about 4 bytes of AVR flash per byte of state).
+  struct State {
+    // Derived constants (no divisions in the loop where avoidable).
+    real rad_per_count;
+    real duty_per_volt;
+    real inv_speed_tau;
+    real max_counts_per_s;   // encoder_max_radps in counts/s
+    real yaw_per_wheel_rad;  // R / C
+    real cos2_trip;          // cos²(tilt limit)
+    real cos2_clear;         // cos²(tilt limit − hysteresis)
+    // Time.
+    uint32_t last_us;
+    uint32_t time_ms;
+    uint32_t ms_rem_us;
+    uint32_t ctrl_accum_us;
+    uint32_t telem_accum_us;
+    uint32_t telem_period_us;
+    uint32_t loop_period_max_us;
+    uint16_t loop_exec_max_us;
+    bool started;
+    // Mode and setpoints.
+    proto::Mode mode;
+    bool manual_armed;
+    uint16_t last_cmd_ms;
+    real setpoint_radps[2];
+    int16_t cmd[2];
+    // Wheels.
+    int32_t last_counts[2];
+    real speed_radps[2];
+    int32_t odom_counts[2];  // encoder counts at the last Telemetry
+    bool stall_timing[2];
+    uint16_t stall_since_ms[2];
+    int32_t stall_ref_counts[2];
+    Sensed sensed;
+    // Faults.
+    uint16_t faults_active;
+    uint16_t faults_latched;
+    uint16_t faults_unsent;
+    bool tilt_timing;
+    uint16_t tilt_since_ms;
+    uint16_t imu_fingerprint;
+    uint16_t imu_same_since_ms;
+    uint32_t geiger_total;
+    // Scan.
+    bool scanning;
+    bool awaiting_range;
+    uint16_t step_period_ms;
+    uint16_t last_step_ms;
+    uint8_t batch_count;
+    uint16_t batch_first_ms;
+    proto::ScanPointWire batch[proto::kMaxScanBatchPoints];
+    // Transmit.
+    bool console;
+    bool telemetry_due;
+    uint8_t tx_seq;
+    uint8_t frame_len;
+    uint8_t frame_pos;
+    uint8_t ack_count;
+    uint16_t tx_dropped;
+    proto::Ack acks[kAckQueue];
+    uint8_t frame[proto::kMaxWireBytes];
+  };
+
+  // s_ first: on the AVR, members within 63 bytes of `this` are reached with one displacement load.
+  State s_;
+  ControllerParams p_;
+  ControllerParamError param_error_;
+  Pid pid_[2];
+  proto::CommandDecoder decoder_;
+  ScanAssembler<1> scan_;  // bookkeeping of the angle and the index; the points are streamed, not stored
+  ControllerOutputs out_;
+};
+
+}  // namespace core

@@ -1,0 +1,899 @@
+// Tests of core/controller: the firmware's logic driven step by step against a simple simulated plant
+// (first-order wheels turning bridge voltage into encoder counts, a stepper scanner with an index magnet),
+// talking to it only through the serial protocol and the pins, as the companion and the hardware would.
+#include "core/controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace {
+
+using core::Controller;
+using core::ControllerInputs;
+using core::ControllerParams;
+using core::proto::Message;
+using core::proto::Mode;
+using core::proto::MsgType;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kLoopUs = 5000;      // the test loop: 200 Hz, one control tick per step
+constexpr double kPlantGain = 8.0;  // wheel speed per volt at steady state (rad/s/V)
+constexpr double kPlantTau = 0.1;   // wheel time constant driven or braked (s)
+constexpr double kCoastTau = 2.0;   // time constant when the bridge is open (s)
+constexpr int kCpr = 360;
+
+// Gains for the test plant: char. polynomial τs² + (1 + K kp)s + K ki = 0.1 s² + 5 s + 40 → poles −10, −40 /s.
+ControllerParams test_params() {
+  ControllerParams p;
+  p.pid = core::PidConfig{core::PidGains{0.5f, 5.0f, 0.0f}, -12.0f, 12.0f, 0.0f};
+  p.encoder_counts_per_rev = kCpr;
+  return p;
+}
+
+Message make(MsgType t) {
+  Message m;
+  std::memset(&m, 0, sizeof m);
+  m.type = t;
+  return m;
+}
+
+// The robot in a box: controller + wheels + scanner + a companion-side codec.
+class Rig {
+ public:
+  explicit Rig(const ControllerParams& p = test_params()) : c(p) {
+    in.imu_valid = true;
+    in.temperature_valid = true;
+    in.temperature_c = 21.5f;
+    in.gas_adc[0] = 300;
+    in.gas_adc[1] = 400;
+  }
+
+  void send(Message m) {
+    m.seq = seq_++;
+    uint8_t buf[core::proto::kMaxWireBytes];
+    const size_t n = core::proto::encode_frame(m, buf, sizeof buf);
+    ASSERT_GT(n, 0u);
+    for (size_t i = 0; i < n; ++i) c.feed_byte(buf[i]);
+  }
+  void send_raw(const std::vector<uint8_t>& bytes) {
+    for (uint8_t b : bytes) c.feed_byte(b);
+  }
+  void mode(Mode mode) {
+    Message m = make(MsgType::kSetMode);
+    m.set_mode.mode = static_cast<uint8_t>(mode);
+    send(m);
+  }
+  void wheels(double left_radps, double right_radps) {
+    Message m = make(MsgType::kSetWheelSpeeds);
+    m.set_wheel_speeds.left_crad_s = static_cast<int16_t>(std::lround(left_radps * 100));
+    m.set_wheel_speeds.right_crad_s = static_cast<int16_t>(std::lround(right_radps * 100));
+    send(m);
+  }
+  void twist(double v_mps, double omega_radps) {
+    Message m = make(MsgType::kSetTwist);
+    m.set_twist.v_mm_s = static_cast<int16_t>(std::lround(v_mps * 1000));
+    m.set_twist.omega_mrad_s = static_cast<int16_t>(std::lround(omega_radps * 1000));
+    send(m);
+  }
+  void heartbeat() { send(make(MsgType::kHeartbeat)); }
+  void clear(uint16_t mask) {
+    Message m = make(MsgType::kClearFaults);
+    m.clear_faults.mask = mask;
+    send(m);
+  }
+  void scan(uint8_t run, uint16_t period_ms) {
+    Message m = make(MsgType::kScanControl);
+    m.scan_control.run = run;
+    m.scan_control.step_period_ms = period_ms;
+    send(m);
+  }
+
+  // One loop: sensors → controller → plant (1 ms substeps) → serial out.
+  void step() {
+    ++k_;
+    in.now_us = t_us_;
+    for (int s = 0; s < 2; ++s) in.encoder_counts[s] = static_cast<int32_t>(std::floor(angle[s] * kCpr / (2 * kPi)));
+    // Real IMUs are noisy; a constant reading would (rightly) be flagged as stuck.
+    in.gyro_z_radps = gyro_radps + 1e-4f * static_cast<float>(k_ % 5);
+    in.accel_mps2[0] = accel[0] + 1e-3f * static_cast<float>(k_ % 3);
+    in.accel_mps2[1] = accel[1];
+    in.accel_mps2[2] = accel[2];
+    in.index_pulse = index_pending_;
+    index_pending_ = false;
+    in.range_new = range_pending_ && ranger_on;
+    if (in.range_new) {
+      in.range_mm = range_of(rotor);
+      in.range_status = status_of(rotor);
+    }
+    range_pending_ = false;
+    in.geiger_pulses = geiger_per_step;
+    out = c.step(in);
+    ++steps_;
+    if (out.step_pulse) {
+      rotor = (rotor + 1) % 200;
+      if (rotor == 0) index_pending_ = true;
+      range_pending_ = true;
+    }
+    const core::BridgeOutput* br[2] = {&out.left, &out.right};
+    for (int sub = 0; sub < kLoopUs / 1000; ++sub) {
+      for (int s = 0; s < 2; ++s) {
+        const double dt = 1e-3;
+        if (blocked[s]) {
+          omega[s] = 0;
+          continue;
+        }
+        if (core::bridge_is_open_circuit(*br[s])) {
+          omega[s] += dt * (-omega[s] / kCoastTau);
+        } else {
+          const double v = core::bridge_voltage_v(*br[s], 12.0f);
+          omega[s] += dt * (kPlantGain * v - omega[s]) / kPlantTau;
+        }
+        angle[s] += omega[s] * dt;
+      }
+    }
+    t_us_ += kLoopUs;
+    uint8_t buf[40];  // a small UART buffer: frames leave in pieces
+    for (;;) {
+      const size_t n = c.take_tx(buf, sizeof buf);
+      if (n == 0) break;
+      for (size_t i = 0; i < n; ++i) {
+        text.push_back(static_cast<char>(buf[i]));
+        Message m;
+        if (dec.feed(buf[i], m) == core::proto::DecodeStatus::kMessage) up.push_back(m);
+      }
+      if (!drain_all) break;
+    }
+  }
+
+  // Runs for ms milliseconds; with keepalive a Heartbeat goes down every 100 ms.
+  void run_ms(int ms, bool keepalive = false) {
+    const int n = ms * 1000 / kLoopUs;
+    for (int i = 0; i < n; ++i) {
+      if (keepalive && (steps_ % 20) == 0) heartbeat();
+      step();
+    }
+  }
+
+  double time_s() const { return static_cast<double>(t_us_) * 1e-6; }
+
+  std::vector<Message> of_type(MsgType t) const {
+    std::vector<Message> v;
+    for (const Message& m : up)
+      if (m.type == t) v.push_back(m);
+    return v;
+  }
+  // The result of the last Ack for a command type, or -1.
+  int last_ack(MsgType t) const {
+    int r = -1;
+    for (const Message& m : up)
+      if (m.type == MsgType::kAck && m.ack.acked_type == static_cast<uint8_t>(t)) r = m.ack.result;
+    return r;
+  }
+
+  Controller c;
+  ControllerInputs in;
+  core::ControllerOutputs out;
+  core::proto::HostDecoder dec;
+  std::vector<Message> up;
+  std::string text;
+  double omega[2] = {0, 0};
+  double angle[2] = {0, 0};
+  bool blocked[2] = {false, false};
+  float gyro_radps = 0;
+  float accel[3] = {0, 0, 9.80665f};
+  uint16_t geiger_per_step = 0;
+  bool drain_all = true;
+  bool ranger_on = true;
+  int rotor = 37;  // the scanner does not start at the index
+  std::function<uint16_t(int)> range_of = [](int r) { return static_cast<uint16_t>(1000 + r); };
+  std::function<uint8_t(int)> status_of = [](int r) { return static_cast<uint8_t>(r % 50 == 7 ? 4 : 0); };
+
+ private:
+  uint32_t t_us_ = 1000000;
+  uint64_t k_ = 0;
+  uint64_t steps_ = 0;
+  uint8_t seq_ = 0;
+  bool index_pending_ = false;
+  bool range_pending_ = false;
+};
+
+double mean_speed(Rig& r, int side, int ms) {
+  const double a0 = r.angle[side];
+  const double t0 = r.time_s();
+  r.run_ms(ms, true);
+  return (r.angle[side] - a0) / (r.time_s() - t0);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Safe start
+
+// Tests the boot state: motors coast whatever the joystick says, setpoints are refused, a delimiter is
+// the first byte out and the reset is reported as a FaultEvent.
+TEST(Controller, SafeStartMotorsOffUntilModeCommand) {
+  Rig r;
+  r.in.throttle_adc = 1023;  // stick held forward at power-up
+  r.run_ms(300);
+  EXPECT_EQ(r.c.mode(), Mode::kBoot);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.out.left.in1_duty, 0);
+  EXPECT_EQ(r.out.left.in2_duty, 0);
+  EXPECT_DOUBLE_EQ(r.angle[0], 0.0);
+  ASSERT_FALSE(r.text.empty());
+  EXPECT_EQ(r.text[0], '\0');
+  const std::vector<Message> faults = r.of_type(MsgType::kFaultEvent);
+  ASSERT_FALSE(faults.empty());
+  EXPECT_TRUE(faults[0].fault_event.raised & core::kFaultReset);
+  EXPECT_EQ(r.dec.counters().seq_gaps, 0);
+  r.mode(Mode::kHold);
+  r.wheels(10, 10);
+  r.run_ms(20);
+  EXPECT_EQ(r.last_ack(MsgType::kSetWheelSpeeds), static_cast<int>(core::proto::AckResult::kRefused));
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+}
+
+// Tests that MANUAL drives only after the joystick has been seen centred (a stick held forward when the
+// mode is entered does nothing), and that boot_to_manual waits for the centre too.
+TEST(Controller, ManualRequiresCentredJoystickFirst) {
+  Rig r;
+  r.in.throttle_adc = 1023;
+  r.run_ms(20);
+  r.mode(Mode::kManual);
+  r.run_ms(300);
+  EXPECT_EQ(r.c.mode(), Mode::kManual);
+  EXPECT_FALSE(r.c.manual_armed());
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.last_ack(MsgType::kSetMode), 0);
+  r.in.throttle_adc = 512;
+  r.run_ms(20);
+  EXPECT_TRUE(r.c.manual_armed());
+  r.in.throttle_adc = 1023;
+  r.run_ms(500);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kForward);
+  EXPECT_GT(r.omega[0], 1.0);
+
+  ControllerParams p = test_params();
+  p.boot_to_manual = true;
+  Rig b(p);
+  b.in.throttle_adc = 0;  // pulled back
+  b.run_ms(200);
+  EXPECT_EQ(b.c.mode(), Mode::kBoot);
+  b.in.throttle_adc = 520;
+  b.run_ms(10);
+  EXPECT_EQ(b.c.mode(), Mode::kManual);
+  EXPECT_TRUE(b.c.manual_armed());
+}
+
+// Tests that invalid parameters leave the controller inert: BOOT, config fault, MANUAL/AUTO refused.
+TEST(Controller, InvalidParamsAreInert) {
+  ControllerParams p = test_params();
+  p.supply_voltage_v = -1;
+  EXPECT_EQ(core::validate(p), core::ControllerParamError::kSupplyVoltage);
+  Rig r(p);
+  r.mode(Mode::kAuto);
+  r.run_ms(200);
+  EXPECT_EQ(r.c.mode(), Mode::kBoot);
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultConfig);
+  EXPECT_EQ(r.last_ack(MsgType::kSetMode), static_cast<int>(core::proto::AckResult::kRefused));
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kCoast);
+  EXPECT_FALSE(r.out.loop_ok);
+  const std::vector<Message> tel = r.of_type(MsgType::kTelemetry);
+  ASSERT_FALSE(tel.empty());  // still reporting, so the companion learns why
+  EXPECT_TRUE(tel.back().telemetry.faults_active & core::kFaultConfig);
+  ControllerParams q = test_params();
+  q.tilt_limit_rad = 2.0f;
+  EXPECT_EQ(core::validate(q), core::ControllerParamError::kTilt);
+  q = test_params();
+  q.control_period_us = 100;
+  EXPECT_EQ(core::validate(q), core::ControllerParamError::kControlPeriod);
+  EXPECT_EQ(core::validate(test_params()), core::ControllerParamError::kOk);
+}
+
+// ---------------------------------------------------------------------------------------------
+// AUTO
+
+// Tests closed-loop wheel-speed tracking: the plant's mean speed converges to the setpoints (the paper's
+// ωL = 10, ωR = 12 rad/s), the estimate follows the truth, and the telemetry reports the setpoints.
+TEST(Controller, AutoWheelSpeedTrackingConverges) {
+  Rig r;
+  r.mode(Mode::kAuto);
+  r.wheels(10, 12);
+  r.run_ms(1500, true);
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  const double left = mean_speed(r, 0, 1000);
+  EXPECT_NEAR(left, 10.0, 0.2);
+  const double a1 = r.angle[1];
+  r.run_ms(1000, true);
+  EXPECT_NEAR((r.angle[1] - a1) / 1.0, 12.0, 0.2);
+  EXPECT_NEAR(r.c.wheel_speed_radps(0), 10.0, 2.0);  // one count per tick is 3.5 rad/s: filtered, not exact
+  EXPECT_NEAR(r.c.wheel_speed_radps(1), 12.0, 2.0);
+  const std::vector<Message> tel = r.of_type(MsgType::kTelemetry);
+  ASSERT_FALSE(tel.empty());
+  EXPECT_EQ(tel.back().telemetry.wheel_setpoint_crad_s[0], 1000);
+  EXPECT_EQ(tel.back().telemetry.wheel_setpoint_crad_s[1], 1200);
+  EXPECT_EQ(tel.back().telemetry.status & core::kStatusClosedLoop, core::kStatusClosedLoop);
+  // Steady state needs V = ω/K = 1.25 V and 1.5 V, i.e. mean duties of 26.6 and 31.9 out of 255.
+  double duty[2] = {0, 0};
+  for (size_t i = tel.size() - 20; i < tel.size(); ++i)
+    for (int s = 0; s < 2; ++s) duty[s] += tel[i].telemetry.duty[s] / 20.0;
+  EXPECT_NEAR(duty[0], 26.6, 3.0);
+  EXPECT_NEAR(duty[1], 31.9, 3.0);
+}
+
+// Tests the (v, ω) → wheel-speed conversion (§4.12: v = 0.825 m/s, ω = 0.625 rad/s ↔ 10, 12 rad/s) and the
+// limit that keeps the wheel-speed ratio.
+TEST(Controller, TwistConversion) {
+  Rig r;
+  r.mode(Mode::kAuto);
+  r.twist(0.825, 0.625);
+  r.step();
+  EXPECT_NEAR(r.c.setpoint_radps(0), (0.825 - 0.625 * 0.12) / 0.075, 1e-3);
+  EXPECT_NEAR(r.c.setpoint_radps(1), (0.825 + 0.625 * 0.12) / 0.075, 1e-3);
+  r.twist(3.0, 2.5);  // 36 and 44 rad/s → scaled by 30/44
+  r.step();
+  EXPECT_NEAR(r.c.setpoint_radps(1), 30.0, 1e-3);
+  EXPECT_NEAR(r.c.setpoint_radps(0), 36.0 * 30.0 / 44.0, 1e-3);
+  r.wheels(-40, 20);
+  r.step();
+  EXPECT_NEAR(r.c.setpoint_radps(0), -30.0, 1e-3);
+  EXPECT_NEAR(r.c.setpoint_radps(1), 15.0, 1e-3);
+  r.twist(-0.3, 0.0);  // reverse drives the plant backwards
+  r.run_ms(1500, true);
+  EXPECT_LT(r.omega[0], -3.0);
+  EXPECT_LT(r.omega[1], -3.0);
+}
+
+// Tests that a zero setpoint stops the wheels and the bridge brakes at zero in AUTO.
+TEST(Controller, AutoZeroSetpointBrakes) {
+  Rig r;
+  r.mode(Mode::kAuto);
+  r.wheels(10, 10);
+  r.run_ms(1000, true);
+  r.wheels(0, 0);
+  r.run_ms(1000, true);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kBrake);
+  EXPECT_NEAR(r.omega[0], 0.0, 0.05);
+}
+
+// Tests the heartbeat timeout: with commands stopping at t0, the controller is still in AUTO one loop
+// before t0 + 500 ms and in HOLD (braking, fault reported) one loop after it.
+TEST(Controller, HeartbeatTimeoutHoldsWithin500ms) {
+  Rig r;
+  r.mode(Mode::kAuto);
+  r.wheels(8, 8);
+  r.run_ms(1000, true);
+  r.heartbeat();  // the last command, received just before the step at t0
+  const double t0 = r.time_s();
+  while (r.time_s() < t0 + 0.5 - 0.0051) r.step();
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  while (r.time_s() < t0 + 0.5 + 0.0051) r.step();
+  EXPECT_EQ(r.c.mode(), Mode::kHold);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kBrake);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultCommandTimeout);
+  r.run_ms(20);
+  bool reported = false;
+  for (const Message& m : r.of_type(MsgType::kFaultEvent)) {
+    reported |= (m.fault_event.raised & core::kFaultCommandTimeout) != 0;
+  }
+  EXPECT_TRUE(reported);
+  // Back to AUTO works (the timeout does not block), and commands keep it there.
+  r.mode(Mode::kAuto);
+  r.run_ms(1000, true);
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+}
+
+// Tests that HOLD brakes both sides at once and refuses setpoints.
+TEST(Controller, HoldBrakes) {
+  Rig r;
+  r.mode(Mode::kAuto);
+  r.wheels(10, 10);
+  r.run_ms(800, true);
+  ASSERT_GT(r.omega[0], 5.0);
+  r.mode(Mode::kHold);
+  r.step();
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+  EXPECT_EQ(r.out.left.in1_duty, 255);
+  EXPECT_EQ(r.out.left.in2_duty, 255);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kBrake);
+  r.wheels(10, 10);
+  r.run_ms(500);
+  EXPECT_EQ(r.last_ack(MsgType::kSetWheelSpeeds), static_cast<int>(core::proto::AckResult::kRefused));
+  EXPECT_NEAR(r.omega[0], 0.0, 0.1);
+  EXPECT_EQ(r.c.mode(), Mode::kHold);
+}
+
+// ---------------------------------------------------------------------------------------------
+// MANUAL
+
+// Tests the paper's joystick: forward drives both sides forward open-loop (duty = map(adc), IN1 PWM /
+// IN2 LOW), steer right spins clockwise, centred coasts (LOW/LOW, the paper's "Stop").
+TEST(Controller, ManualJoystickForwardAndCentredStop) {
+  Rig r;
+  r.mode(Mode::kManual);
+  r.run_ms(20);
+  ASSERT_TRUE(r.c.manual_armed());
+  r.in.throttle_adc = 1023;
+  r.run_ms(600);  // slew 1020 duty/s: full duty after 0.25 s
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kForward);
+  EXPECT_EQ(r.out.left.in1_duty, 255);
+  EXPECT_EQ(r.out.left.in2_duty, 0);
+  EXPECT_EQ(r.out.right.in1_duty, 255);
+  EXPECT_GT(r.omega[0], 20.0);
+  EXPECT_GT(r.omega[1], 20.0);
+  // Part stick: map(768, 0, 1023, −255, 255) = 768·510/1023 − 255 = 382 − 255 = 127 (integer division).
+  r.in.throttle_adc = 768;
+  r.run_ms(400);
+  EXPECT_EQ(r.out.left.in1_duty, 127);
+  r.in.throttle_adc = 512;
+  r.in.steer_adc = 1023;  // pure steer right: left forward, right reverse
+  r.run_ms(600);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kForward);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kReverse);
+  EXPECT_GT(r.omega[0], 0.0);
+  EXPECT_LT(r.omega[1], 0.0);
+  r.in.steer_adc = 512;
+  r.run_ms(600);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.out.left.in1_duty, 0);
+  EXPECT_EQ(r.out.left.in2_duty, 0);
+}
+
+// Tests closed-loop MANUAL: full stick is manual_max_speed_radps under PID, centred brakes.
+TEST(Controller, ManualClosedLoopOption) {
+  ControllerParams p = test_params();
+  p.manual_closed_loop = true;
+  p.manual_max_speed_radps = 15.0f;
+  Rig r(p);
+  r.mode(Mode::kManual);
+  r.run_ms(20);
+  r.in.throttle_adc = 1023;
+  r.run_ms(1500);
+  EXPECT_NEAR(mean_speed(r, 0, 1000), 15.0, 0.3);
+  r.in.throttle_adc = 512;
+  r.run_ms(800);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Failsafes
+
+// Tests tilt: 35° for longer than the persistence time stops the robot (HOLD, brakes, fault), AUTO is
+// refused while latched, the fault clears only once level, and then AUTO is accepted again. A 25° slope
+// and a 50 ms bump at 35° do not trip.
+TEST(Controller, TiltStopsAndReports) {
+  Rig r;
+  auto tilt = [&](double deg) {
+    r.accel[0] = static_cast<float>(9.80665 * std::sin(deg * kPi / 180));
+    r.accel[2] = static_cast<float>(9.80665 * std::cos(deg * kPi / 180));
+  };
+  r.mode(Mode::kAuto);
+  r.wheels(8, 8);
+  tilt(25);
+  r.run_ms(500, true);
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  tilt(35);
+  r.run_ms(50, true);
+  tilt(25);
+  r.run_ms(200, true);
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  EXPECT_FALSE(r.c.faults_latched() & core::kFaultTilt);
+  tilt(35);
+  r.run_ms(150, true);
+  EXPECT_EQ(r.c.mode(), Mode::kHold);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultTilt);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultTilt);
+  r.mode(Mode::kAuto);
+  r.step();
+  EXPECT_EQ(r.c.mode(), Mode::kHold);
+  EXPECT_EQ(r.last_ack(MsgType::kSetMode), static_cast<int>(core::proto::AckResult::kRefused));
+  r.clear(core::kFaultTilt);
+  r.step();
+  EXPECT_EQ(r.last_ack(MsgType::kClearFaults), static_cast<int>(core::proto::AckResult::kStillActive));
+  tilt(27);  // below the limit but inside the 5° hysteresis: still active
+  r.run_ms(50);
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultTilt);
+  tilt(10);
+  r.run_ms(50);
+  EXPECT_FALSE(r.c.faults_active() & core::kFaultTilt);
+  r.clear(core::kFaultTilt);
+  r.step();
+  EXPECT_EQ(r.last_ack(MsgType::kClearFaults), 0);
+  EXPECT_FALSE(r.c.faults_latched() & core::kFaultTilt);
+  r.mode(Mode::kAuto);
+  r.step();
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  // The robot on its back (gravity along −z) also counts as tilted.
+  r.accel[0] = 0;
+  r.accel[2] = -9.80665f;
+  r.run_ms(200, true);
+  EXPECT_EQ(r.c.mode(), Mode::kHold);
+}
+
+// Tests stall detection: a blocked left wheel under a high command is switched off (coast) after
+// stall_time_ms, reported, and the right side keeps running; ClearFaults re-enables the side.
+TEST(Controller, StallStopsThatSide) {
+  Rig r;
+  r.blocked[0] = true;
+  r.mode(Mode::kAuto);
+  r.wheels(20, 20);
+  r.run_ms(300, true);
+  EXPECT_FALSE(r.c.faults_latched() & core::kFaultStallLeft);  // duty still rising: not yet stalled
+  r.run_ms(1200, true);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultStallLeft);
+  EXPECT_FALSE(r.c.faults_latched() & core::kFaultStallRight);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kForward);
+  EXPECT_NEAR(mean_speed(r, 1, 500), 20.0, 0.5);
+  bool reported = false;
+  for (const Message& m : r.of_type(MsgType::kFaultEvent)) {
+    reported |= (m.fault_event.raised & core::kFaultStallLeft) != 0;
+  }
+  EXPECT_TRUE(reported);
+  r.blocked[0] = false;
+  r.clear(core::kFaultStallLeft);
+  r.run_ms(1500, true);
+  EXPECT_FALSE(r.c.faults_latched() & core::kFaultStallLeft);
+  EXPECT_NEAR(mean_speed(r, 0, 500), 20.0, 0.5);
+}
+
+// Tests the stall in MANUAL without a companion: pushing into an obstacle switches the side off; letting
+// go of the stick (centred) acknowledges it and the side drives again.
+TEST(Controller, ManualStallClearedByCentring) {
+  Rig r;
+  r.mode(Mode::kManual);
+  r.run_ms(20);
+  r.blocked[1] = true;
+  r.in.throttle_adc = 1023;
+  r.run_ms(1000);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultStallRight);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kForward);
+  r.blocked[1] = false;
+  r.in.throttle_adc = 512;
+  r.run_ms(20);
+  EXPECT_FALSE(r.c.faults_latched() & core::kFaultStallRight);
+  r.in.throttle_adc = 1023;
+  r.run_ms(500);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kForward);
+  EXPECT_GT(r.omega[1], 20.0);
+}
+
+// Tests that a wheel turning normally under full duty is never flagged as stalled.
+TEST(Controller, NoStallWhenTurning) {
+  Rig r;
+  r.mode(Mode::kManual);
+  r.run_ms(20);
+  r.in.throttle_adc = 1023;
+  r.run_ms(3000);
+  EXPECT_FALSE(r.c.faults_latched() & (core::kFaultStallLeft | core::kFaultStallRight));
+}
+
+// Tests the sensor fault flags: IMU invalid, NaN, stuck; gas ADC out of range; temperature invalid; and
+// that each condition clears when the sensor recovers (the latch stays until ClearFaults).
+TEST(Controller, SensorFaultsFlagged) {
+  Rig r;
+  r.run_ms(50);
+  EXPECT_EQ(r.c.faults_active(), 0);
+  r.in.imu_valid = false;
+  r.step();
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultImuInvalid);
+  r.in.imu_valid = true;
+  r.gyro_radps = NAN;
+  r.step();
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultImuInvalid);
+  r.gyro_radps = 0;
+  r.step();
+  EXPECT_FALSE(r.c.faults_active() & core::kFaultImuInvalid);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultImuInvalid);
+  r.in.gas_adc[1] = 1023;  // shorted or open sensor
+  r.step();
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultGasAdcRange);
+  r.in.gas_adc[1] = 400;
+  r.in.temperature_valid = false;
+  r.step();
+  EXPECT_FALSE(r.c.faults_active() & core::kFaultGasAdcRange);
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultTemperatureInvalid);
+  r.in.temperature_valid = true;
+  r.step();
+  EXPECT_FALSE(r.c.faults_active() & core::kFaultTemperatureInvalid);
+  r.clear(0xFFFF);
+  r.step();
+  EXPECT_EQ(r.c.faults_latched(), 0);
+  EXPECT_EQ(r.last_ack(MsgType::kClearFaults), 0);
+
+  // Stuck: feed bit-identical readings directly (the rig adds noise).
+  ControllerInputs in = r.in;
+  uint32_t t = in.now_us;
+  for (int i = 0; i < 150; ++i) {
+    in.now_us = (t += kLoopUs);
+    r.c.step(in);
+  }
+  EXPECT_FALSE(r.c.faults_active() & core::kFaultImuStuck);  // 0.75 s
+  for (int i = 0; i < 60; ++i) {
+    in.now_us = (t += kLoopUs);
+    r.c.step(in);
+  }
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultImuStuck);  // past 1 s
+  in.gyro_z_radps += 0.01f;
+  in.now_us = (t += kLoopUs);
+  r.c.step(in);
+  EXPECT_FALSE(r.c.faults_active() & core::kFaultImuStuck);
+}
+
+// Tests the range-sensor timeout while scanning: missing readings become timeout points and a fault.
+TEST(Controller, RangeTimeoutFlagged) {
+  Rig r;
+  r.scan(1, 10);
+  r.ranger_on = false;
+  r.run_ms(1000);
+  EXPECT_TRUE(r.c.faults_active() & core::kFaultRangeTimeout);
+  bool timeout_point = false;
+  for (const Message& m : r.of_type(MsgType::kScanBatch))
+    for (int i = 0; i < m.scan_batch.count; ++i)
+      timeout_point |= (m.scan_batch.points[i].status_flags & core::proto::kScanStatusMask) ==
+                       core::proto::kScanStatusTimeout;
+  EXPECT_TRUE(timeout_point);
+  r.ranger_on = true;
+  r.run_ms(300);
+  EXPECT_FALSE(r.c.faults_active() & core::kFaultRangeTimeout);
+}
+
+// Tests the watchdog seam: loop_ok while steps come regularly, false for a step after a long gap (and a
+// loop-overrun fault), an encoder glitch flagged without corrupting the speed estimate.
+TEST(Controller, LoopOkAndEncoderJump) {
+  Rig r;
+  r.run_ms(50);
+  EXPECT_TRUE(r.out.loop_ok);
+  ControllerInputs in = r.in;
+  in.now_us += 80000;  // 80 ms stall of the loop
+  EXPECT_FALSE(r.c.step(in).loop_ok);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultLoopOverrun);
+  in.now_us += 5000;
+  EXPECT_TRUE(r.c.step(in).loop_ok);
+  in.now_us += 5000;
+  in.encoder_counts[0] += 100000;
+  r.c.step(in);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultEncoderJump);
+  EXPECT_NEAR(r.c.wheel_speed_radps(0), 0.0, 1e-6);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Serial link
+
+// Tests that corrupt and malformed bytes are counted by class and that valid commands after them work;
+// the counters also reach the companion in the telemetry.
+TEST(Controller, CorruptBytesCountedThenCommandsWork) {
+  Rig r;
+  r.run_ms(20);
+  r.send_raw({0x05, 0x01, 0x02, 0x00});                // truncated
+  r.send_raw({0x06, 0x01, 0x03, 0x07, 0xAA, 0xBB, 0x00});  // SetMode with a wrong CRC
+  std::vector<uint8_t> junk(300, 0x42);
+  junk.push_back(0);
+  r.send_raw(junk);                                    // oversized
+  r.send_raw({0x06, 0x01, 0x03, 0x07, 0xAA, 0xBB});    // garbage with no delimiter...
+  r.send_raw({0x00});                                   // ...until the sender's resync byte
+  const core::proto::DecoderCounters& c = r.c.rx_counters();
+  EXPECT_EQ(c.truncated, 1);
+  EXPECT_EQ(c.crc_errors, 2);
+  EXPECT_EQ(c.oversized, 1);
+  EXPECT_EQ(c.frames_ok, 0);
+  r.mode(Mode::kAuto);
+  r.wheels(5, 5);
+  r.run_ms(1000, true);
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  EXPECT_GT(r.omega[0], 3.0);
+  const core::proto::Telemetry t = r.of_type(MsgType::kTelemetry).back().telemetry;
+  EXPECT_EQ(t.rx.truncated, 1);
+  EXPECT_EQ(t.rx.crc_errors, 2);
+  EXPECT_EQ(t.rx.oversized, 1);
+  EXPECT_GE(t.rx.frames_ok, 10);
+}
+
+// Tests the Ack rules: configuration commands are always answered, bad values are rejected without effect.
+TEST(Controller, AcksAndBadValues) {
+  Rig r;
+  Message m = make(MsgType::kSetMode);
+  m.set_mode.mode = 7;
+  r.send(m);
+  r.step();
+  EXPECT_EQ(r.last_ack(MsgType::kSetMode), static_cast<int>(core::proto::AckResult::kBadValue));
+  EXPECT_EQ(r.c.mode(), Mode::kBoot);
+  m.set_mode.mode = 0;  // BOOT cannot be requested
+  r.send(m);
+  r.step();
+  EXPECT_EQ(r.last_ack(MsgType::kSetMode), static_cast<int>(core::proto::AckResult::kBadValue));
+  r.scan(2, 10);
+  r.step();
+  EXPECT_EQ(r.last_ack(MsgType::kScanControl), static_cast<int>(core::proto::AckResult::kBadValue));
+  EXPECT_FALSE(r.c.scanning());
+  Message g = make(MsgType::kSetPidGains);
+  g.set_pid_gains = {800, 4000, 0};
+  r.send(g);
+  r.step();
+  EXPECT_EQ(r.last_ack(MsgType::kSetPidGains), 0);
+  const std::vector<Message> acks = r.of_type(MsgType::kAck);
+  ASSERT_GE(acks.size(), 4u);
+  EXPECT_EQ(acks.back().ack.acked_seq, 3);  // the fourth command sent
+}
+
+// Tests that the new PID gains are applied: with Ki = 0 a steady error remains, with Ki > 0 it vanishes.
+TEST(Controller, PidGainsCommandApplies) {
+  Rig r;
+  Message g = make(MsgType::kSetPidGains);
+  g.set_pid_gains = {500, 0, 0};  // P only: steady state ω = K kp e → ω/ω* = 4/5
+  r.send(g);
+  r.mode(Mode::kAuto);
+  r.wheels(10, 10);
+  r.run_ms(1500, true);
+  EXPECT_NEAR(mean_speed(r, 0, 1000), 8.0, 0.4);
+  g.set_pid_gains = {500, 5000, 0};
+  r.send(g);
+  r.run_ms(1500, true);
+  EXPECT_NEAR(mean_speed(r, 0, 1000), 10.0, 0.2);
+}
+
+// Tests the telemetry: its rate, and that its fields carry the inputs and the state with the right scales;
+// the odometry increments add up to the arc computed independently from the encoder counts.
+TEST(Controller, TelemetryDecodesWithRightValues) {
+  Rig r;
+  r.gyro_radps = 0.25f;
+  r.accel[0] = 1.0f;
+  r.accel[1] = -0.5f;
+  r.accel[2] = 9.7f;
+  r.geiger_per_step = 3;
+  r.mode(Mode::kAuto);
+  r.wheels(10, 12);
+  r.run_ms(2000, true);
+  const size_t before = r.of_type(MsgType::kTelemetry).size();
+  r.run_ms(1000, true);
+  const std::vector<Message> tel = r.of_type(MsgType::kTelemetry);
+  EXPECT_NEAR(static_cast<double>(tel.size() - before), 20.0, 1.0);  // 20 Hz
+  const core::proto::Telemetry& t = tel.back().telemetry;
+  EXPECT_EQ(t.mode, static_cast<uint8_t>(Mode::kAuto));
+  EXPECT_EQ(t.gas_adc[0], 300);
+  EXPECT_EQ(t.gas_adc[1], 400);
+  EXPECT_EQ(t.temperature_cdeg_c, 2150);
+  EXPECT_NEAR(t.gyro_z_mrad_s, 250, 1);
+  EXPECT_NEAR(t.accel_mm_s2[0], 1000, 3);
+  EXPECT_EQ(t.accel_mm_s2[1], -500);
+  EXPECT_EQ(t.accel_mm_s2[2], 9700);
+  const double tilt = std::atan2(std::hypot(1.0, 0.5), 9.7);
+  EXPECT_NEAR(t.tilt_mrad, tilt * 1000, 1.0);
+  EXPECT_EQ(t.current_ma[0], core::proto::kNotAvailableI16);
+  EXPECT_EQ(t.faults_active, 0);
+  EXPECT_EQ(t.status & core::kStatusLoopOk, core::kStatusLoopOk);
+  EXPECT_GE(t.loop_period_us_max, kLoopUs);
+  EXPECT_LE(t.loop_period_us_max, kLoopUs);
+  // Geiger: cumulative, 3 per step from the second step on (the first step only initialises).
+  EXPECT_EQ(t.geiger_counts % 3, 0u);
+  EXPECT_NEAR(static_cast<double>(t.geiger_counts), 3.0 * (r.time_s() - 1.0) / 0.005, 3.0 * 25);
+  EXPECT_NEAR(t.wheel_speed_crad_s[0], 1000, 350);  // count quantisation: 3.5 rad/s per count per tick
+  // Counts as the plant produced them (a telemetry is at most one period old).
+  EXPECT_NEAR(t.encoder_counts[0], std::floor(r.angle[0] * kCpr / (2 * kPi)), 10.0 * kCpr / (2 * kPi) * 0.06);
+  // Odometry: the sum of increments rotated into the first frame equals the arc of the count changes.
+  double x = 0, y = 0, yaw = 0;
+  for (size_t i = before; i < tel.size(); ++i) {
+    const double dx = tel[i].telemetry.odom_dx_mm * 1e-3, dy = tel[i].telemetry.odom_dy_mm * 1e-3;
+    x += dx * std::cos(yaw) - dy * std::sin(yaw);
+    y += dx * std::sin(yaw) + dy * std::cos(yaw);
+    yaw += tel[i].telemetry.odom_dyaw_mrad * 1e-3;
+  }
+  const core::proto::Telemetry& t0 = tel[before - 1].telemetry;
+  const double dl = (t.encoder_counts[0] - t0.encoder_counts[0]) * 2 * kPi / kCpr;
+  const double dr = (t.encoder_counts[1] - t0.encoder_counts[1]) * 2 * kPi / kCpr;
+  const double ds = 0.075 * (dl + dr) / 2, dpsi = 0.075 * (dr - dl) / 0.24;
+  EXPECT_NEAR(yaw, dpsi, 0.02);  // the sum of 20 roundings to 1 mrad
+  // Constant wheel speeds: an arc of length ds turning by dpsi.
+  EXPECT_NEAR(x, ds * std::sin(dpsi) / dpsi, 0.015);  // 20 roundings to 1 mm
+  EXPECT_NEAR(y, ds * (1 - std::cos(dpsi)) / dpsi, 0.015);
+}
+
+// Tests that a slow link (a few bytes per loop) never corrupts frames: telemetry goes out late but intact.
+TEST(Controller, SlowLinkKeepsFramesIntact) {
+  Rig r;
+  r.drain_all = false;  // 40 bytes per 5 ms loop, 8 kB/s: about a 80 kbaud UART
+  r.scan(1, 5);
+  r.mode(Mode::kAuto);
+  r.run_ms(2000, true);
+  const core::proto::DecoderCounters& c = r.dec.counters();
+  EXPECT_EQ(c.crc_errors + c.truncated + c.oversized + c.bad_length + c.unknown_type, 0);
+  EXPECT_EQ(c.seq_gaps, 0);
+  EXPECT_GT(r.of_type(MsgType::kTelemetry).size(), 30u);
+  EXPECT_GT(r.of_type(MsgType::kScanBatch).size(), 20u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scan
+
+// Tests the scan stream: points after the index have angle k·1.8°, the plant's range at that rotor
+// position, invalid points (status 4) flagged, a revolution-start flag at every index, one step per period.
+TEST(Controller, ScanPointsWithIndexReset) {
+  Rig r;
+  r.scan(1, 10);
+  r.run_ms(5000);  // 10 ms per step: 500 steps, 2.5 revolutions
+  std::vector<core::proto::ScanPointWire> pts;
+  for (const Message& m : r.of_type(MsgType::kScanBatch))
+    for (int i = 0; i < m.scan_batch.count; ++i) pts.push_back(m.scan_batch.points[i]);
+  ASSERT_GT(pts.size(), 450u);
+  EXPECT_LT(pts.size(), 501u);
+  // The rotor started at 37: the first 162 points (steps to 38..199) precede the index and are unaligned.
+  size_t first_aligned = 0;
+  while (first_aligned < pts.size() && !(pts[first_aligned].status_flags & core::proto::kScanFlagAligned)) {
+    ++first_aligned;
+  }
+  EXPECT_EQ(first_aligned, 200u - 38u);
+  int revolutions = 0;
+  for (size_t i = first_aligned; i < pts.size(); ++i) {
+    const int rotor = static_cast<int>((i - first_aligned) % 200);
+    const core::proto::ScanPointWire& p = pts[i];
+    EXPECT_EQ(p.angle_cdeg, rotor * 180) << i;
+    EXPECT_TRUE(p.status_flags & core::proto::kScanFlagAligned);
+    const bool start = (p.status_flags & core::proto::kScanFlagRevStart) != 0;
+    EXPECT_EQ(start, rotor == 0) << i;
+    revolutions += start;
+    if (rotor % 50 == 7) {
+      EXPECT_FALSE(p.status_flags & core::proto::kScanFlagValid);
+      EXPECT_EQ(p.status_flags & core::proto::kScanStatusMask, 4);
+      EXPECT_EQ(p.range_mm, core::kScanNoReturnMm);
+    } else {
+      EXPECT_TRUE(p.status_flags & core::proto::kScanFlagValid);
+      EXPECT_EQ(p.range_mm, 1000 + rotor);
+    }
+  }
+  EXPECT_EQ(revolutions, 2);
+  EXPECT_EQ(r.c.tx_dropped(), 0);
+  // Ranges beyond the 2 m maximum are clamped.
+  r.range_of = [](int) { return static_cast<uint16_t>(5000); };
+  r.status_of = [](int) { return static_cast<uint8_t>(0); };
+  r.run_ms(100);
+  const Message last = r.of_type(MsgType::kScanBatch).back();
+  EXPECT_EQ(last.scan_batch.points[last.scan_batch.count - 1].range_mm, 2000);
+  // Stop: no more steps.
+  r.scan(0, 0);
+  r.step();
+  const int rotor = r.rotor;
+  r.run_ms(200);
+  EXPECT_EQ(r.rotor, rotor);
+  EXPECT_FALSE(r.c.scanning());
+}
+
+// Tests console mode: the scan runs from power-up and valid points come out as the sketch's
+// "angle,range," lines for the Serial Monitor, with no binary frames.
+TEST(Controller, ConsoleModePrintsSketchLines) {
+  ControllerParams p = test_params();
+  p.console_mode = true;
+  Rig r(p);
+  r.rotor = 197;
+  r.run_ms(400);  // 20 ms per step: to 198, 199 (unaligned), 0 (index), 1, 2, ...
+  EXPECT_TRUE(r.up.empty());
+  EXPECT_EQ(r.text.find('\0'), std::string::npos);
+  // Before the first index the angle counts from power-up, as in the sketch; the index resets it to 0.
+  EXPECT_EQ(r.text.rfind("0.0,1198,\r\n1.8,1199,\r\n0.0,1000,\r\n1.8,1001,\r\n3.6,1002,\r\n", 0), 0u) << r.text;
+  EXPECT_EQ(r.text.find("12.6,"), std::string::npos);  // rotor 7 is a phase-fail point: not printed
+  EXPECT_NE(r.text.find("10.8,1006,\r\n14.4,1008,"), std::string::npos);
+  // Switching to binary starts with a delimiter, then frames decode.
+  r.c.set_console(false);
+  r.text.clear();
+  r.run_ms(200);
+  ASSERT_FALSE(r.text.empty());
+  EXPECT_EQ(r.text[0], '\0');
+  EXPECT_FALSE(r.of_type(MsgType::kTelemetry).empty());
+}
+
+// Tests the RAM budget on the host build (the AVR size is reported by scripts/controller-avr-size).
+TEST(Controller, FitsTheRamBudget) {
+  std::printf("sizeof(core::Controller) = %zu B on this host\n", sizeof(Controller));
+  EXPECT_LE(sizeof(Controller), 800u);
+}
+
+}  // namespace
