@@ -24,6 +24,13 @@ test-asan: deps
 	@cmake --build --preset asan -j $(JOBS)
 	@ctest --preset asan -j $(JOBS)
 
+FIRMWARE_ELF := build/release/firmware/georover.elf
+.PHONY: firmware
+# make firmware   build only the Uno firmware (build/release/firmware/georover.{elf,hex}) and check its size
+firmware: configure
+	@cmake --build --preset release --target firmware
+	@scripts/check-firmware-size $(FIRMWARE_ELF)
+
 bench: build
 	@build/release/bench/georover_bench
 

@@ -33,3 +33,15 @@ endif()
 add_test(NAME core_compiles_for_atmega328p COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-core-avr
          ${CMAKE_CURRENT_BINARY_DIR}/avr-core)
 set_tests_properties(core_compiles_for_atmega328p PROPERTIES LABELS avr)
+
+# The Uno firmware (top-level ExternalProject `firmware`): what a user flashes must fit the Uno, and the
+# Arduino IDE export of it must build the same way.
+if(DEFINED GEOROVER_FIRMWARE_ELF)
+  add_test(NAME firmware_fits_uno COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-firmware-size ${GEOROVER_FIRMWARE_ELF})
+  add_test(NAME firmware_size_check_rejects_oversized
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-firmware-size --self-test ${CMAKE_CURRENT_BINARY_DIR}/firmware-size-selftest)
+  add_test(NAME firmware_arduino_export_builds
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/export-arduino-sketch ${CMAKE_CURRENT_BINARY_DIR}/arduino-export --check)
+  set_tests_properties(firmware_fits_uno firmware_size_check_rejects_oversized firmware_arduino_export_builds
+                       PROPERTIES LABELS "avr;firmware" TIMEOUT 300)
+endif()

@@ -1,0 +1,232 @@
+#include "firmware/rover.h"
+
+#include <Arduino.h>
+#include <avr/pgmspace.h>
+#include <avr/wdt.h>
+#include <string.h>
+
+#include "core/controller.h"
+#include "core/protocol.h"
+#include "firmware/adc_scan.h"
+#include "firmware/board_pins.h"
+#include "firmware/config.h"
+#include "firmware/console_command.h"
+#include "firmware/encoders.h"
+#include "firmware/i2c_bus.h"
+#include "firmware/lm75.h"
+#include "firmware/mpu6050.h"
+#include "firmware/pin_events.h"
+#include "firmware/reset_cause.h"
+#include "firmware/vl53l0x.h"
+
+namespace fw {
+namespace {
+
+// The controller's parameters (the defaults), a constant in flash. Built as an ordinary local, the
+// ~110-byte ControllerParams initialiser becomes a hidden constant image in .data, i.e. RAM on the AVR;
+// from PROGMEM it costs no RAM beyond a stack temporary while g_ctrl is constructed. constexpr makes
+// the compiler prove it is a compile-time constant (a run-time initialiser cannot write to flash).
+// Console mode at power-up (config.h) is switched on in rover_setup(), like the typed command.
+constexpr core::ControllerParams kParams PROGMEM = core::ControllerParams();
+static_assert(kParams.control_period_us % kLoopPeriodUs == 0,
+              "the loop period must divide the controller's control period");
+static_assert(kParams.control_period_us >= 2 * kLoopPeriodUs,
+              "take_tx runs only in loops without a control tick: at least two loops per tick are needed");
+
+// A stack copy of kParams: the union keeps the member from being default-initialised (which would bring
+// the RAM image back); ControllerParams is plain data, so a byte copy makes a valid object.
+struct ParamsFromFlash {
+  ParamsFromFlash() { memcpy_P(&p, &kParams, sizeof p); }
+  union {
+    core::ControllerParams p;
+  };
+};
+
+core::Controller g_ctrl(ParamsFromFlash().p);
+core::ControllerInputs g_in;
+Vl53l0x g_ranger;
+Mpu6050 g_imu;
+TextCommandMatcher g_text;
+uint16_t g_adc[kAdcChannelCount];
+uint32_t g_next_us;        // scheduled start of the next loop (micros)
+uint16_t g_temp_read_ms;   // millis() of the last LM75 read
+uint8_t g_duty[4];         // duties last written to IN1/IN2 left, IN1/IN2 right
+bool g_dir_cw;             // level last written to DIR
+bool g_console;
+
+// Load balancing: the controller's PID runs on every second step (each 5 ms control tick, ~1.4 ms) and a
+// Telemetry frame ~1.75 ms to build inside take_tx, so the two never share a loop: the IMU is read in tick
+// loops, take_tx runs in the others. This mirrors Controller::step's tick rule (accumulate the step
+// interval, tick at ≥ control_period_us, restart from 0); if that rule changes, only the balance suffers.
+struct TickPredictor {
+  uint32_t last_us;
+  uint32_t accum_us;
+  bool started;
+  /// True when the controller step at now_us will run its control tick.
+  bool next(uint32_t now_us) {
+    if (!started) {
+      started = true;
+      last_us = now_us;
+      return false;
+    }
+    accum_us += now_us - last_us;
+    last_us = now_us;
+    if (accum_us < kParams.control_period_us) return false;
+    accum_us = 0;
+    return true;
+  }
+};
+TickPredictor g_tick;
+
+const uint8_t kBridgePins[4] = {kPinLeftIn1, kPinLeftIn2, kPinRightIn1, kPinRightIn2};
+
+void print_banner() {
+  Serial.print(F("# georover console mode, reset: "));
+  Serial.print(reinterpret_cast<const __FlashStringHelper*>(reset_cause_name_P(reset_cause_of(reset_flags()))));
+  Serial.print(F("\r\n"));
+}
+
+// Console mode from a typed command: text output, and the scan started through the controller's own
+// command path (a ScanControl frame, as the companion would send it; in console mode no Ack is sent).
+void enter_console() {
+  if (g_console) return;
+  g_console = true;
+  g_ctrl.set_console(true);
+  core::proto::Message m;
+  m.type = core::proto::MsgType::kScanControl;
+  m.seq = 0;
+  m.scan_control = core::proto::ScanControl{0, 1};
+  uint8_t frame[16];
+  const size_t n = core::proto::encode_frame(m, frame, sizeof frame);
+  g_ctrl.feed_byte(0);  // ends the typed text as a (dropped) frame first
+  for (size_t i = 0; i < n; ++i) g_ctrl.feed_byte(frame[i]);
+  print_banner();
+}
+
+void receive() {
+  int c;
+  while ((c = Serial.read()) >= 0) {
+    const uint8_t b = static_cast<uint8_t>(c);
+    g_ctrl.feed_byte(b);
+    const TextCommand t = g_text.feed(b);
+    if (t == TextCommand::kConsole) {
+      enter_console();
+    } else if (t == TextCommand::kBinary && g_console) {
+      g_console = false;
+      g_ctrl.set_console(false);
+    }
+  }
+}
+
+void read_imu(uint16_t now_ms) {
+  ImuSample s;
+  g_in.imu_valid = g_imu.read(now_ms, &s);
+  if (g_in.imu_valid) {
+    g_in.accel_mps2[0] = s.accel_mps2[0];
+    g_in.accel_mps2[1] = s.accel_mps2[1];
+    g_in.accel_mps2[2] = s.accel_mps2[2];
+    g_in.gyro_z_radps = s.gyro_radps[2];
+  }
+}
+
+void read_sensors(uint16_t now_ms, bool tick) {
+  core::ControllerInputs& in = g_in;
+  encoders_read(in.encoder_counts);
+  pin_events_take(&in.geiger_pulses, &in.index_pulse);
+  adc_poll(g_adc);
+  in.throttle_adc = g_adc[0];
+  in.steer_adc = g_adc[1];
+  in.gas_adc[0] = g_adc[2];
+  in.gas_adc[1] = g_adc[3];
+  if (tick) read_imu(now_ms);
+  if (!tick && static_cast<uint16_t>(now_ms - g_temp_read_ms) >= kTemperaturePeriodMs) {
+    g_temp_read_ms = now_ms;
+    in.temperature_valid = lm75_read(&in.temperature_c);
+  }
+  in.range_new = g_ranger.poll(now_ms) == Vl53l0x::Poll::kDone;
+  if (in.range_new) {
+    in.range_mm = g_ranger.range_mm();
+    in.range_status = g_ranger.range_status();
+  }
+}
+
+void apply(const core::ControllerOutputs& out, uint16_t now_ms) {
+  const uint8_t duty[4] = {out.left.in1_duty, out.left.in2_duty, out.right.in1_duty, out.right.in2_duty};
+  for (uint8_t i = 0; i < 4; ++i) {
+    if (duty[i] != g_duty[i]) {
+      g_duty[i] = duty[i];
+      analogWrite(kBridgePins[i], duty[i]);  // 0 and 255 become digitalWrite LOW / HIGH in the core
+    }
+  }
+  if (out.step_pulse) {
+    if (out.step_dir_cw != g_dir_cw) {
+      g_dir_cw = out.step_dir_cw;
+      digitalWrite(kPinStepperDir, g_dir_cw ? HIGH : LOW);
+    }
+    digitalWrite(kPinStepperStep, HIGH);
+    delayMicroseconds(2);  // plus ~4 µs for digitalWrite itself; A4988/DRV8825 need ≥ 1-2 µs
+    digitalWrite(kPinStepperStep, LOW);
+    g_ranger.start(now_ms);  // the measurement for the new angle
+  }
+}
+
+// At most kTxChunk bytes per call: a byte costs ~7.5 µs through HardwareSerial::write, and 32 B per 5 ms
+// (6.4 kB/s) is three times the default data rate (docs/protocol.md), so a full 63-byte burst would only
+// lengthen the loop that also builds a Telemetry frame (~1.75 ms inside take_tx).
+constexpr size_t kTxChunk = 32;
+
+void transmit() {
+  uint8_t buf[kTxChunk];
+  const int room = Serial.availableForWrite();
+  if (room <= 0) return;
+  const size_t n = g_ctrl.take_tx(buf, static_cast<size_t>(room) < kTxChunk ? static_cast<size_t>(room) : kTxChunk);
+  if (n > 0) Serial.write(buf, n);
+}
+
+}  // namespace
+
+void rover_setup() {
+  for (uint8_t i = 0; i < 4; ++i) analogWrite(kBridgePins[i], 0);  // motors off before anything else
+  pinMode(kPinStepperStep, OUTPUT);
+  digitalWrite(kPinStepperStep, LOW);
+  g_dir_cw = g_ctrl.outputs().step_dir_cw;
+  pinMode(kPinStepperDir, OUTPUT);
+  digitalWrite(kPinStepperDir, g_dir_cw ? HIGH : LOW);
+  Serial.begin(kSerialBaud);
+  encoders_begin();
+  pin_events_begin();
+  adc_begin(g_adc);
+  i2c::begin();
+  const uint16_t now_ms = static_cast<uint16_t>(millis());
+  g_imu.init();
+  read_imu(now_ms);  // the first steps are not tick loops: start with a valid sample
+  g_ranger.init();
+  g_temp_read_ms = now_ms;
+  g_in.temperature_valid = lm75_read(&g_in.temperature_c);
+  if (kConsoleAtPowerUp) enter_console();
+  wdt_enable(WDTO_250MS);
+  g_next_us = micros();
+}
+
+void rover_loop() {
+  constexpr uint32_t kPeriod = kLoopPeriodUs;
+  uint32_t start = micros();
+  while (static_cast<int32_t>(start - g_next_us) < 0) start = micros();
+  if (start - g_next_us >= kPeriod) g_next_us = start;  // far behind: restart the schedule, do not burst
+  g_in.now_us = g_next_us;
+  g_next_us += kPeriod;
+  const uint16_t now_ms = static_cast<uint16_t>(millis());
+
+  const bool tick = g_tick.next(g_in.now_us);
+
+  read_sensors(now_ms, tick);
+  receive();
+  const core::ControllerOutputs& out = g_ctrl.step(g_in);
+  apply(out, now_ms);
+  if (!tick) transmit();
+  if (out.loop_ok) wdt_reset();
+  const uint32_t exec = micros() - start;
+  g_in.loop_exec_us = static_cast<uint16_t>(exec > 0xFFFFu ? 0xFFFFu : exec);
+}
+
+}  // namespace fw
