@@ -2,7 +2,7 @@
 #   make demo   install deps if missing, build (release), run the main job
 #   make test   install deps if missing, build (release), run the whole test suite (ctest)
 JOBS ?= $(shell nproc)
-.PHONY: deps configure build demo test test-asan bench clean
+.PHONY: deps configure build demo test test-asan fuzz bench clean
 
 deps:
 	@scripts/install-deps
@@ -30,6 +30,11 @@ FIRMWARE_ELF := build/release/firmware/georover.elf
 firmware: configure
 	@cmake --build --preset release --target firmware
 	@scripts/check-firmware-size $(FIRMWARE_ELF)
+
+# make fuzz   the protocol decoder under libFuzzer + ASan/UBSan for FUZZ_SECONDS (default 60)
+FUZZ_SECONDS ?= 60
+fuzz: deps
+	@scripts/run-fuzz $(FUZZ_SECONDS) build/fuzz
 
 bench: build
 	@build/release/bench/georover_bench
