@@ -26,6 +26,32 @@ double rolling_resistance_torque_nm(double crr, double normal_n, double wheel_ra
   return crr * normal_n * wheel_radius_m * smooth_sign(wheel_radius_m * wheel_speed_radps, eps_mps);
 }
 
+double DampingCorrector::next_log(double log_c, double log_t) {
+  const double x = log_c, f = log_t;
+  double slope = 1.0;
+  if (have_last_ && x != x_last_) {
+    slope = (f - f_last_) / (x - x_last_);
+    slope = !(slope > 0.0) ? 1.0 : (slope < 1.0 / 64 ? 1.0 / 64 : (slope > 1.0 ? 1.0 : slope));
+  }
+  have_last_ = true;
+  x_last_ = x;
+  f_last_ = f;
+  ++age_lo_;
+  ++age_hi_;
+  if (f < 0.0) {
+    x_lo_ = x;
+    age_lo_ = 0;
+  } else {
+    x_hi_ = x;
+    age_hi_ = 0;
+  }
+  double step = -f / slope;
+  step = step > 20.0 ? 20.0 : (step < -20.0 ? -20.0 : step);
+  const double xn = x + step;
+  if (age_lo_ <= 3 && age_hi_ <= 3 && x_lo_ < x_hi_ && !(xn > x_lo_ && xn < x_hi_)) return 0.5 * (x_lo_ + x_hi_);
+  return xn;
+}
+
 double creep_speed_mps(double load_ratio, double eps_mps) {
   if (!(load_ratio > 0.0)) return 0.0;
   if (load_ratio >= 1.0) return std::numeric_limits<double>::infinity();

@@ -48,8 +48,10 @@ Force2 contact_force(double mu, double normal_n, double lateral_ratio, double ep
                      double slip_y_mps);
 
 /// The contact force written as F = −D ∘ s with slip-dependent damping D = N (μ_x, μ_y)/sqrt(|s|²+ε²)
-/// (N·s/m). The vehicle integrator freezes D over one step and takes s at the end of the step, which
-/// makes the stiff friction unconditionally stable (docs/vehicle-model.md, "Integrator").
+/// (N·s/m). The vehicle integrator takes the force at the END of the step as −D ∘ s⁺ with D fixed
+/// during each linear solve, which makes the stiff friction unconditionally stable for any D ≥ 0, and
+/// corrects D until it is the damping of s⁺ itself (DampingCorrector below), which bounds the force by
+/// the Coulomb limit (docs/vehicle-model.md, "Integrator").
 struct ContactDamping {
   double x_nspm;
   double y_nspm;
@@ -76,6 +78,35 @@ inline double rolling_damping_nms(double crr, double normal_n, double wheel_radi
   const double rim = wheel_radius_m * wheel_speed_radps;
   return crr * normal_n * wheel_radius_m * wheel_radius_m / std::sqrt(rim * rim + eps_mps * eps_mps);
 }
+
+/// Corrector for one damping coefficient c > 0 of an implicit step in which a force −c·s⁺ (or a torque
+/// −c·ω⁺) acts on the end-of-step velocity, to make c consistent with a regularised Coulomb law: c is
+/// right when the consistency ratio t = c·sqrt(|s⁺|² + ε²) / limit is 1 (limit = μN for a contact,
+/// C_rr N R² for rolling resistance), i.e. c is the law's own damping at s⁺ and the force is the law's.
+///
+/// For one contact with everything else fixed, f(x) = log t(e^x) rises with x = log c with a slope
+/// σ ∈ [0, 1]: σ ≈ 1 while the contact slides (s⁺ hardly depends on c) or sticks deep inside the cone,
+/// σ ≈ 0 on the plateau between (s⁺ is what one step of the maximum force leaves). So the first
+/// correction is the fixed point c ← c/t (σ = 1: it approaches the root of a single contact from one
+/// side and never crosses it); later ones are secants with σ clipped to [1/64, 1] (σ = 1 when the
+/// observed slope is not positive, which only coupling to other corrected coefficients can cause). Once
+/// both sides of the root have been seen within the last three calls, a step leaving that bracket is
+/// replaced by bisection; older sides are forgotten because coupled coefficients move the root.
+/// Steps are limited to a factor e^20. Plain data, no allocation; a default-constructed or reset()
+/// corrector starts a new step.
+class DampingCorrector {
+ public:
+  /// Returns the next log c (natural log) from the current iterate: log_c = log c and
+  /// log_t = log t(c), both finite. Never fails.
+  double next_log(double log_c, double log_t);
+  /// Forgets the history (start of a new step).
+  void reset() { *this = DampingCorrector{}; }
+
+ private:
+  double x_last_ = 0.0, f_last_ = 0.0, x_lo_ = 0.0, x_hi_ = 0.0;
+  int age_lo_ = 1 << 20, age_hi_ = 1 << 20;  // calls since a point below / above the root was seen
+  bool have_last_ = false;
+};
 
 /// Steady creep speed (m/s) at which the regularised friction carries a tangential load F that is a
 /// fraction r = F/(μN) of its Coulomb limit: s = ε r / sqrt(1 − r²). Returns +infinity for r ≥ 1 (the

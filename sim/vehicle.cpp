@@ -7,6 +7,9 @@
 namespace sim {
 namespace {
 
+// Limits the step-to-step growth factor used to extrapolate a slip magnitude (see Vehicle::step).
+double clamp_growth(double r) { return r < 0.5 ? 0.5 : (r > 2.0 ? 2.0 : r); }
+
 constexpr double kG = 9.80665;  // standard gravity (m/s²), as core::kGravity_mps2 but in double
 
 bool finite(double x) { return std::isfinite(x); }
@@ -57,6 +60,8 @@ std::string validate(const VehicleParams& p) {
   if (!finite(p.yaw_inertia_kgm2) || p.yaw_inertia_kgm2 < 0) return "yaw_inertia_kgm2 must be finite and >= 0";
   if (!finite(p.load_transfer_tau_s) || p.load_transfer_tau_s < 0)
     return "load_transfer_tau_s must be finite and >= 0";
+  if (!(p.contact_tolerance > 0.0 && p.contact_tolerance < 1.0)) return "contact_tolerance must be in (0, 1)";
+  if (p.contact_max_iterations < 0) return "contact_max_iterations must be >= 0";
   return "";
 }
 
@@ -108,6 +113,7 @@ void Vehicle::reset(double x_m, double y_m, double yaw_rad, double soc) {
   if (!finite(x_m) || !finite(y_m) || !finite(yaw_rad)) throw std::invalid_argument("Vehicle::reset: non-finite pose");
   if (!(soc >= 0.0 && soc <= 1.0)) throw std::invalid_argument("Vehicle::reset: soc must be in [0, 1]");
   s_ = VehicleState{};
+  for (int i = 0; i < 4; ++i) prev_slip_[i] = prev_rim_[i] = 0.0;
   s_.x_m = x_m;
   s_.y_m = y_m;
   s_.soc = soc;
@@ -184,6 +190,7 @@ void Vehicle::step(const VehicleInput& in, double dt) {
     s_.slip_x_mps = {};
     s_.slip_y_mps = {};
     s_.motor_power_w = 0.0;
+    s_.contact_solves = 0;
     return;
   }
 
@@ -202,85 +209,138 @@ void Vehicle::step(const VehicleInput& in, double dt) {
   const double eps_r = p_.friction.rolling_regularisation_mps;
   const DrivetrainDiscrete& d = disc_;
 
-  // 3. Per wheel: frozen contact damping, then the motor's ZOH step with its load torque taken at the end
-  //    of the step. Eliminating the motor leaves the longitudinal contact force linear in the contact
-  //    point's velocity vc_x⁺: F_x = −e vc_x⁺ + f0 (docs/vehicle-model.md, "Integrator").
-  double u[4], dx[4], dy[4], cr[4], wa[4], wb[4], ee[4], f0[4];
+  // 3. Per wheel: saturated voltage, the motor's free response over the step (no load torque), the
+  //    Coulomb limits μN and C_rr N R², and first guesses of the contact damping kc = μN/|s⁺|_ε and the
+  //    rolling damping cr = C_rr N R²/|Rω⁺|_εr. The guesses extrapolate |s|_ε and |Rω|_εr geometrically
+  //    from the last two steps (growth factor limited to [1/2, 2]), which makes a smoothly accelerating
+  //    or sliding contact consistent at the first solve; the iteration below corrects them anyway.
+  double u[4], free_speed[4], mun[4], rrl[4], kc[4], cr[4];
   for (int i = 0; i < 4; ++i) {
     double cmd = in.voltage_v[i];
     if (!finite(cmd)) cmd = 0.0;
     cmd = cmd > v_bus ? v_bus : (cmd < -v_bus ? -v_bus : cmd);
-    const bool hold = in.hold[i];
-    u[i] = hold ? 0.0 : cmd;
+    u[i] = in.hold[i] ? 0.0 : cmd;
     const double wi = s_.wheel_speed_radps[i];
+    const double n = s_.normal_n[i] > 0.0 ? s_.normal_n[i] : 0.0;
+    mun[i] = s_.mu[i] * n;
+    rrl[i] = in.hold[i] ? 0.0 : crr_[i] * n * wheel_r_ * wheel_r_;
     const double sx = vx - w * wy_[i] - wheel_r_ * wi;
     const double sy = vy + w * wx_[i];
-    const ContactDamping cd = contact_damping(s_.mu[i], s_.normal_n[i], lat, eps, sx, sy);
-    dx[i] = cd.x_nspm;
-    dy[i] = cd.y_nspm;
-    cr[i] = rolling_damping_nms(crr_[i], s_.normal_n[i], wheel_r_, wi, eps_r);
-    if (hold) {
-      wa[i] = wb[i] = 0.0;
-      ee[i] = dx[i];
-      f0[i] = 0.0;
-    } else {
-      const double omega_m = g * wi;
-      const double free_speed = d.phi[1][0] * s_.motor_current_a[i] + d.phi[1][1] * omega_m + d.gamma[1][0] * u[i];
-      const double den = 1.0 - d.gamma[1][1] * (rho * rho * dx[i] + cr[i] / (g * g));
-      wa[i] = free_speed / den;
-      wb[i] = -d.gamma[1][1] * rho * dx[i] / den;
-      ee[i] = dx[i] * (1.0 - rho * wb[i]);
-      f0[i] = dx[i] * rho * wa[i];
+    const double rim = wheel_r_ * wi;
+    const double sn = std::sqrt(sx * sx + sy * sy + eps * eps), rn = std::sqrt(rim * rim + eps_r * eps_r);
+    double sp = prev_slip_[i] > 0.0 ? sn * clamp_growth(sn / prev_slip_[i]) : sn;
+    double rp = prev_rim_[i] > 0.0 ? rn * clamp_growth(rn / prev_rim_[i]) : rn;
+    prev_slip_[i] = sn;
+    prev_rim_[i] = rn;
+    sp = sp < eps ? eps : sp;  // |s|_ε ≥ ε
+    rp = rp < eps_r ? eps_r : rp;
+    kc[i] = mun[i] / sp;  // contact damping D = kc (1, λ)
+    cr[i] = rrl[i] / rp;
+    free_speed[i] = in.hold[i] ? 0.0
+                               : d.phi[1][0] * s_.motor_current_a[i] + d.phi[1][1] * g * wi + d.gamma[1][0] * u[i];
+  }
+
+  // 4. Body operator without contacts: M/dt − C (C the gyroscopic skew term with ω frozen), and M u/dt + Q_g.
+  const double ic = inertia_ + m * (xc * xc + yc * yc);
+  const double mw = m * w;
+  const double a0[3][3] = {{m * inv_dt, -mw, -m * yc * inv_dt - mw * xc},
+                           {mw, m * inv_dt, m * xc * inv_dt - mw * yc},
+                           {-m * yc * inv_dt + mw * xc, m * xc * inv_dt + mw * yc, ic * inv_dt}};
+  const double gx = m * g_plane_[0], gy = m * g_plane_[1];
+  const double r0[3] = {m * inv_dt * (vx - yc * w) + gx, m * inv_dt * (vy + xc * w) + gy,
+                        inv_dt * (-m * yc * vx + m * xc * vy + ic * w) + xc * gy - yc * gx};
+
+  // 5. Implicit contact solve. For fixed damping (kc, cr) the step is linear: per wheel the motor's ZOH
+  //    step with the load torque at the end of the step, Ω⁺ = wa + wb vc_x⁺, leaves F_x = −e vc_x⁺ + f0;
+  //    then one 3×3 solve (M/dt + K − C) u⁺ = M u/dt + q0 + Q_g with K = Σ Pᵢᵀ diag(e, λ kc) Pᵢ. The
+  //    damping is then corrected until it is the one of the END-of-step slip, kc |s⁺|_ε = μN and
+  //    cr |Rω⁺|_εr = C_rr N R² (backward Euler of the regularised Coulomb law, so |F| ≤ μN), by a
+  //    safeguarded log-space secant per coefficient (docs/vehicle-model.md, "Integrator"). Any positive
+  //    damping keeps the step dissipative, so stopping early costs accuracy, never stability.
+  // Consistency test |t − 1| ≤ tol on the squares, t² = (c |s⁺|_ε)² / limit², so it needs no sqrt.
+  const double tol_lo = (1.0 - p_.contact_tolerance) * (1.0 - p_.contact_tolerance);
+  const double tol_hi = (1.0 + p_.contact_tolerance) * (1.0 + p_.contact_tolerance);
+  const double eps2 = eps * eps, eps_r2 = eps_r * eps_r;
+  double lim2[8];  // limit² per coefficient: 4 contacts, then 4 rolling terms
+  for (int i = 0; i < 4; ++i) {
+    lim2[i] = mun[i] * mun[i];
+    lim2[4 + i] = rrl[i] * rrl[i];
+  }
+  DampingCorrector corr[8];
+  double wa[4], wb[4], un[3], sxs[4], sys[4], oms[4], q[8];
+  const int max_iter = p_.contact_max_iterations;
+  int solves = 0;
+  for (;;) {
+    double a3[3][3], r3[3];
+    for (int r = 0; r < 3; ++r) {
+      r3[r] = r0[r];
+      for (int c = 0; c < 3; ++c) a3[r][c] = a0[r][c];
+    }
+    for (int i = 0; i < 4; ++i) {
+      const double dxx = kc[i], dyy = lat * kc[i], xi = wx_[i], yi = wy_[i];
+      double e, f0;
+      if (in.hold[i]) {
+        wa[i] = wb[i] = 0.0;
+        e = dxx;
+        f0 = 0.0;
+      } else {
+        const double inv_den = 1.0 / (1.0 - d.gamma[1][1] * (rho * rho * dxx + cr[i] / (g * g)));
+        wa[i] = free_speed[i] * inv_den;
+        wb[i] = -d.gamma[1][1] * rho * dxx * inv_den;
+        e = dxx * (1.0 - rho * wb[i]);
+        f0 = dxx * rho * wa[i];
+      }
+      a3[0][0] += e;
+      a3[0][2] -= e * yi;
+      a3[2][0] -= e * yi;
+      a3[1][1] += dyy;
+      a3[1][2] += dyy * xi;
+      a3[2][1] += dyy * xi;
+      a3[2][2] += e * yi * yi + dyy * xi * xi;
+      r3[0] += f0;
+      r3[2] -= yi * f0;
+    }
+    solve3(a3, r3, un);
+    ++solves;
+    // End-of-step slips and q = (c |s⁺|_ε)², (cr |Rω⁺|_εr)².
+    for (int i = 0; i < 4; ++i) {
+      const double vcx = un[0] - un[2] * wy_[i];
+      const double om = in.hold[i] ? 0.0 : wa[i] + wb[i] * vcx;
+      const double sx = vcx - rho * om, sy = un[1] + un[2] * wx_[i];
+      sxs[i] = sx;
+      sys[i] = sy;
+      oms[i] = om;
+      const double rim = rho * om;
+      q[i] = kc[i] * kc[i] * (sx * sx + sy * sy + eps2);
+      q[4 + i] = cr[i] * cr[i] * (rim * rim + eps_r2);
+    }
+    bool converged = true;
+    for (int j = 0; j < 8; ++j) converged = converged && q[j] >= tol_lo * lim2[j] && q[j] <= tol_hi * lim2[j];
+    if (converged || solves > max_iter) break;
+    // Correct every coefficient that is off (a lifted wheel, a held wheel's rolling term or μ = 0 give
+    // c = 0 with limit 0, which counts as consistent). The law's damping never exceeds limit/ε (its value
+    // at zero slip), so neither does the root: c is kept in [limit/ε · e^−40, limit/ε].
+    for (int j = 0; j < 8; ++j) {
+      if (q[j] >= tol_lo * lim2[j] && q[j] <= tol_hi * lim2[j]) continue;
+      double& c = j < 4 ? kc[j] : cr[j - 4];
+      const double log_max = std::log(j < 4 ? mun[j] / eps : rrl[j - 4] / eps_r);
+      double x = corr[j].next_log(std::log(c), 0.5 * std::log(q[j] / lim2[j]));
+      x = x > log_max ? log_max : (x < log_max - 40.0 ? log_max - 40.0 : x);
+      c = std::exp(x);
     }
   }
-
-  // 4. Body: (M/dt + K − C) u⁺ = M u/dt + q0 + Q_g, with M the mass matrix about the chassis centre (CoG
-  //    offset), K = Σ Pᵢᵀ diag(e, D_y) Pᵢ the contact damping, C the gyroscopic (skew) term with ω frozen.
-  const double ic = inertia_ + m * (xc * xc + yc * yc);
-  double a3[3][3] = {{m * inv_dt, 0.0, -m * yc * inv_dt},
-                     {0.0, m * inv_dt, m * xc * inv_dt},
-                     {-m * yc * inv_dt, m * xc * inv_dt, ic * inv_dt}};
-  double r3[3] = {a3[0][0] * vx + a3[0][2] * w, a3[1][1] * vy + a3[1][2] * w,
-                  a3[2][0] * vx + a3[2][1] * vy + a3[2][2] * w};
-  for (int i = 0; i < 4; ++i) {
-    const double e = ee[i], dyy = dy[i], xi = wx_[i], yi = wy_[i];
-    a3[0][0] += e;
-    a3[0][2] -= e * yi;
-    a3[2][0] -= e * yi;
-    a3[1][1] += dyy;
-    a3[1][2] += dyy * xi;
-    a3[2][1] += dyy * xi;
-    a3[2][2] += e * yi * yi + dyy * xi * xi;
-    r3[0] += f0[i];
-    r3[2] -= yi * f0[i];
-  }
-  const double gx = m * g_plane_[0], gy = m * g_plane_[1];
-  r3[0] += gx;
-  r3[1] += gy;
-  r3[2] += xc * gy - yc * gx;
-  const double mw = m * w;
-  a3[0][1] -= mw;
-  a3[0][2] -= mw * xc;
-  a3[1][0] += mw;
-  a3[1][2] -= mw * yc;
-  a3[2][0] += mw * xc;
-  a3[2][1] += mw * yc;
-  double un[3];
-  solve3(a3, r3, un);
+  s_.contact_solves = solves;
   const double vx1 = un[0], vy1 = un[1], w1 = un[2];
 
-  // 5. Back-substitute the wheels: speeds, slips, forces, motor currents and power.
+  // 6. Back-substitute the wheels: speeds, slips, forces, motor currents and power.
   double power = 0.0;
   for (int i = 0; i < 4; ++i) {
-    const double vcx = vx1 - w1 * wy_[i];
-    const double omega_m = in.hold[i] ? 0.0 : wa[i] + wb[i] * vcx;
-    const double sx = vcx - rho * omega_m;
-    const double sy = vy1 + w1 * wx_[i];
-    const double fx = -dx[i] * sx;
-    s_.slip_x_mps[i] = sx;
-    s_.slip_y_mps[i] = sy;
+    const double omega_m = oms[i];
+    const double fx = -kc[i] * sxs[i];
+    s_.slip_x_mps[i] = sxs[i];
+    s_.slip_y_mps[i] = sys[i];
     s_.force_x_n[i] = fx;
-    s_.force_y_n[i] = -dy[i] * sy;
+    s_.force_y_n[i] = -lat * kc[i] * sys[i];
     const double i0 = s_.motor_current_a[i];
     double i1;
     if (in.hold[i]) {
@@ -297,7 +357,7 @@ void Vehicle::step(const VehicleInput& in, double dt) {
     power += u[i] * 0.5 * (i0 + i1);
   }
 
-  // 6. Accelerations: accelerometer truth at the chassis centre and the lagged CoG acceleration.
+  // 7. Accelerations: accelerometer truth at the chassis centre and the lagged CoG acceleration.
   const double ax = (vx1 - vx) * inv_dt - w1 * vy1;
   const double ay = (vy1 - vy) * inv_dt + w1 * vx1;
   const double wdot = (w1 - w) * inv_dt;
@@ -309,7 +369,7 @@ void Vehicle::step(const VehicleInput& in, double dt) {
   s_.cog_accel_filtered_mps2[0] += alpha * (acx - s_.cog_accel_filtered_mps2[0]);
   s_.cog_accel_filtered_mps2[1] += alpha * (acy - s_.cog_accel_filtered_mps2[1]);
 
-  // 7. Pose: the body velocity in the plane, projected on the horizontal, rotated by the mid-step yaw.
+  // 8. Pose: the body velocity in the plane, projected on the horizontal, rotated by the mid-step yaw.
   const double gf = s_.grade_forward, gl = s_.grade_left;
   const double kx = plane_kx_, kn = plane_kn_;
   const double hx = vx1 * kx - vy1 * kn * kx * gf * gl;  // horizontal, yaw frame
@@ -325,7 +385,7 @@ void Vehicle::step(const VehicleInput& in, double dt) {
   s_.vy_mps = vy1;
   s_.omega_radps = w1;
 
-  // 8. Battery.
+  // 9. Battery.
   s_.motor_power_w = power;
   s_.bus_current_a = power / v_bus + p_.battery.quiescent_current_a;
   s_.soc = battery_soc_after(p_.battery, s_.soc, s_.bus_current_a, dt);

@@ -14,9 +14,12 @@
 ///  - Normal loads come from gravity and the CoG's acceleration (load transfer), with lift-off; the
 ///    force-angle tip-over margin is evaluated every step and latches `tipped_over` when it goes
 ///    negative, after which the vehicle is frozen (stability.h).
-///  - Integrator: fixed step (1 kHz default), linearly implicit in the contact forces (damping frozen,
-///    slip at the end of the step), exact zero-order hold for the motors, the body and the four wheels
-///    solved together through a 3×3 system. Unconditionally stable for the stiff friction; deterministic.
+///  - Integrator: fixed step (1 kHz default), implicit in the contact forces: for a fixed contact damping
+///    the force acts on the end-of-step slip, with an exact zero-order hold for the motors and the body
+///    and the four wheels solved together through a 3×3 system; the damping is then corrected until it
+///    is the friction law's damping of that end-of-step slip (backward Euler of the regularised Coulomb
+///    law, so |F| ≤ μN even when the slip jumps, e.g. when braking). Unconditionally stable for the stiff
+///    friction at every iterate; deterministic.
 /// Frames: REP 103, body x forward, y left, z up; wheel arrays in core::WheelIndex order (FL, RL, FR, RR).
 #include <Eigen/Core>
 #include <array>
@@ -51,6 +54,16 @@ struct VehicleParams {
   /// margin (s), ≥ 0: stands for tyre/suspension compliance and breaks the algebraic loop
   /// load → force → acceleration → load. 0 = the previous step's acceleration.
   double load_transfer_tau_s = 0.02;
+  /// Implicit contact solve: the step's contact and rolling damping are corrected until each equals the
+  /// damping of the end-of-step slip within this relative tolerance (-), > 0 and < 1. The contact force
+  /// is then within (1 + tolerance) of the regularised Coulomb law at the end of the step, hence
+  /// |F| ≤ (1 + tolerance) μN.
+  double contact_tolerance = 1e-3;
+  /// Largest number of corrections per step (≥ 0), i.e. at most this + 1 linear solves. 0 keeps the first
+  /// guess, the damping of the slip extrapolated from the last steps (a lagged, linearly implicit scheme:
+  /// stable, but a sudden change of slip, e.g. braking, then gets a force far above μN). When the limit
+  /// is hit the step is still dissipative, only less accurate. Steady states need no correction.
+  int contact_max_iterations = 30;
 };
 
 /// "" when every field is valid, otherwise a message naming the first bad field (e.g. CoG outside the
@@ -97,6 +110,9 @@ struct VehicleState {
   std::array<double, 4> slip_y_mps{};          ///< lateral slip v_y,i (m/s)
   std::array<double, 4> force_x_n{};           ///< longitudinal contact force on the body (N)
   std::array<double, 4> force_y_n{};           ///< lateral contact force on the body (N)
+  /// Linear solves the last step's implicit contact solve used: 1 = the first guess of the damping was
+  /// already consistent with the end-of-step slip; at most contact_max_iterations + 1; 0 once tipped.
+  int contact_solves = 0;
   // Battery.
   double soc = 1.0;              ///< state of charge (-)
   double bus_voltage_v = 0.0;    ///< bus voltage used by the last step (V)
@@ -177,6 +193,9 @@ class Vehicle {
   double crr_[4] = {0, 0, 0, 0};
   double g_plane_[3] = {0, 0, 0};  // gravity in the plane frame (m/s²)
   double plane_kx_ = 1, plane_kn_ = 1;
+  // |s|_ε and |Rω|_εr per wheel at the start of the previous step (0 = unknown), for the first guess of
+  // the implicit contact solve. Results depend on them only within contact_tolerance.
+  double prev_slip_[4] = {0, 0, 0, 0}, prev_rim_[4] = {0, 0, 0, 0};
 };
 
 }  // namespace sim

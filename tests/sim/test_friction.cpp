@@ -95,6 +95,78 @@ TEST(Friction, CreepSpeedSolvesTheForceBalance) {
   EXPECT_NEAR(sim::creep_speed_mps(std::tan(20.0 * M_PI / 180.0) / 0.5, eps), 1.06169e-3, 1e-8);
 }
 
+// One contact with mass m (kg) over one backward-Euler step h (s): the slip the step would end with
+// without friction is v (m/s); with damping c the end slip is s⁺ = v/(1 + h c/m), and the consistency
+// ratio of c is t = c sqrt(s⁺² + ε²)/(μN). At t = 1 the force −c s⁺ is the regularised law at s⁺.
+struct OneContact {
+  double m, h, v, mun, eps;
+  double slip(double c) const { return v / (1.0 + h * c / m); }
+  double ratio(double c) const {
+    const double s = slip(c);
+    return c * std::sqrt(s * s + eps * eps) / mun;
+  }
+};
+
+// Tests that the corrector drives one contact's damping from a bad first guess (the damping of a guessed
+// slip g) to consistency, in every regime: sudden braking (g = 0, sliding at 0.4 m/s), steady sliding,
+// deep sticking, both sides of the stick/slip threshold v = κ = h μN/m (the plateau where the fixed
+// point alone converges slowly), a reversal, at 1 ms and 20 ms; and that the end slip then solves
+// backward Euler of the law, s⁺ + κ s⁺/sqrt(s⁺² + ε²) = v.
+TEST(Friction, DampingCorrectorSolvesOneContact) {
+  const double mun = 0.7 * 36.77, eps = 1e-3;
+  for (double h : {1e-3, 20e-3}) {
+    for (double m : {3.75, 0.5}) {
+      const double kappa = h * mun / m;
+      const double cases[][2] = {{0.0, 0.4},           {0.3, 0.3 + 1e-4}, {0.0, 1e-5},        {0.05, 1e-4},
+                                 {0.01, 0.99 * kappa}, {0.0, 1.01 * kappa}, {0.02, 0.9 * kappa}, {1.0, -0.5},
+                                 {0.0, 0.0}};
+      for (const auto& gv : cases) {
+        const OneContact k{m, h, gv[1], mun, eps};
+        double c = mun / std::sqrt(gv[0] * gv[0] + eps * eps);
+        sim::DampingCorrector corr;
+        int it = 0;
+        for (; it < 40 && std::fabs(std::log(k.ratio(c))) > 1e-10; ++it) {
+          const double f = std::log(k.ratio(c));
+          c = std::exp(corr.next_log(std::log(c), f));
+          // The first correction is the fixed point: for one contact it never crosses the root.
+          if (it == 0) {
+            EXPECT_GE(std::log(k.ratio(c)) * f, -1e-12) << h << " " << m << " " << gv[1];
+          }
+        }
+        EXPECT_LT(it, 40) << h << " " << m << " " << gv[1];
+        const double s = k.slip(c);
+        EXPECT_NEAR(s + kappa * s / std::sqrt(s * s + eps * eps), gv[1], 1e-9) << h << " " << m << " " << gv[1];
+        // Bounded by Coulomb, directed against the slip.
+        EXPECT_LE(c * std::fabs(s), mun * (1 + 1e-9));
+      }
+    }
+  }
+}
+
+// Tests the safeguards: a step never changes c by more than e^20; while both sides of the root have been
+// seen within the last three calls, a secant that would leave that bracket is replaced by its midpoint;
+// an older side is forgotten (the other coefficients of the vehicle's solve may have moved the root).
+TEST(Friction, DampingCorrectorSafeguards) {
+  sim::DampingCorrector corr;
+  EXPECT_DOUBLE_EQ(corr.next_log(0.0, 100.0), -20.0);  // huge ratio: the fixed point, capped
+  corr.reset();
+  EXPECT_DOUBLE_EQ(corr.next_log(0.0, -1.0), 1.0);     // first call: fixed point x − f
+  // Secant slope (0.01 + 1)/2 = 0.505: 2 − 0.01/0.505, inside the bracket [0, 2].
+  EXPECT_NEAR(corr.next_log(2.0, 0.01), 2.0 - 0.01 / 0.505, 1e-12);
+  corr.reset();
+  EXPECT_DOUBLE_EQ(corr.next_log(0.0, -1.0), 1.0);
+  EXPECT_NEAR(corr.next_log(2.0, 0.5), 2.0 - 0.5 / 0.75, 1e-12);
+  // Nearly flat secants (slope 0.01, clipped to 1/64) would step by −20, out of [0, x]: midpoints.
+  EXPECT_NEAR(corr.next_log(1.99, 0.4999), 0.995, 1e-12);
+  EXPECT_NEAR(corr.next_log(1.98, 0.4998), 0.99, 1e-12);
+  // The low side (x = 0) is now four calls old: forgotten, the capped step is taken.
+  EXPECT_NEAR(corr.next_log(1.97, 0.4997), 1.97 - 20.0, 1e-12);
+  // A slope that is not positive (only coupling can cause it) falls back to the fixed point.
+  corr.reset();
+  EXPECT_DOUBLE_EQ(corr.next_log(1.0, 0.2), 0.8);
+  EXPECT_DOUBLE_EQ(corr.next_log(0.8, 0.3), 0.5);
+}
+
 // Tests that validation names a bad field.
 TEST(Friction, ValidationNamesField) {
   sim::FrictionParams p;

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 
 #include "sim/speed_loop.h"
@@ -75,6 +76,8 @@ TEST(Vehicle, StraightRunReachesCommandedSpeed) {
   EXPECT_NEAR((s.wheel_angle_rad[0] - angle0) * 0.075, s.x_m - x0, 1e-6);
   // Accelerometer truth in cruise: no horizontal specific force.
   EXPECT_NEAR(s.specific_force_B_mps2[0], 0.0, 1e-6);
+  // In a steady state the guessed contact damping is already consistent: one linear solve per step.
+  EXPECT_EQ(s.contact_solves, 1);
 }
 
 // Tests that the battery's SoC falls and the bus sags by R_int·I during a full-voltage launch (high
@@ -261,7 +264,8 @@ TEST(Vehicle, RotationMatchesEulerAngles) {
 // Tests unconditional stability for the stiff friction: from a violent initial state (body sliding and
 // spinning, wheels spinning against it) with the motors shorted, the kinetic energy never increases
 // from one step to the next, at 1 kHz and at a 20 ms step — where explicit Euler's stiffness number
-// h·(μN/ε)(R²/J + 4/M) is about 400 (it needs h·λ < 2).
+// h·(μN/ε)(R²/J + 4/M) is about 400 (it needs h·λ < 2) — whether the contact solve runs to convergence
+// or is cut off after 0 or 1 corrections of the damping.
 TEST(Vehicle, IntegratorIsDissipativeAtAnyStep) {
   const sim::PlaneGround flat(0.8, 0.02);
   const sim::VehicleParams p;
@@ -269,8 +273,11 @@ TEST(Vehicle, IntegratorIsDissipativeAtAnyStep) {
   const double lambda = 0.8 * 15.0 * kG / 4 / p.friction.regularisation_mps *
                         (0.075 * 0.075 / probe.wheel_side_inertia_kgm2() + 4.0 / 15.0);
   EXPECT_GT(1e-3 * lambda, 15.0);  // explicit Euler at 1 kHz would diverge
-  for (double dt : {1e-3, 20e-3}) {
-    sim::Vehicle v(p, flat);
+  for (double dt : {1e-3, 20e-3}) for (int iterations : {0, 1, 30}) {
+    // 0 corrections = the damping of the start-of-step slip; any positive damping must dissipate.
+    sim::VehicleParams pi = p;
+    pi.contact_max_iterations = iterations;
+    sim::Vehicle v(pi, flat);
     sim::VehicleState& s = v.mutable_state();
     s.vx_mps = 1.2;
     s.vy_mps = -0.4;
@@ -284,14 +291,14 @@ TEST(Vehicle, IntegratorIsDissipativeAtAnyStep) {
       if (e > e_prev * (1 + 1e-12)) ++increases;
       e_prev = e;
     }
-    EXPECT_EQ(increases, 0) << dt;
-    EXPECT_LT(e_prev, 1e-9) << dt;  // came to rest
+    EXPECT_EQ(increases, 0) << dt << " " << iterations;
+    EXPECT_LT(e_prev, 1e-9) << dt << " " << iterations;  // came to rest
   }
 }
 
 // Tests convergence in the step: a 2 s open-loop turning launch (3 V left, 12 V right) at 1 ms is within
-// 1 cm and 0.01 rad of a 0.1 ms reference, and the error shrinks with the step like a first-order method
-// (4 ms has over 3 times the 1 ms error).
+// 2.5 mm and 2.5 mrad of a 0.1 ms reference, and the error shrinks with the step like a first-order
+// method (4 ms has over 3 times the 1 ms error). (The start-of-step damping alone gave 7.7 mm.)
 TEST(Vehicle, ConvergesAsTheStepShrinks) {
   const sim::PlaneGround flat(0.8, 0.02);
   auto run = [&](double dt) {
@@ -303,10 +310,219 @@ TEST(Vehicle, ConvergesAsTheStepShrinks) {
   const sim::VehicleState ref = run(1e-4), a = run(1e-3), b = run(4e-3);
   const double err_a = std::hypot(a.x_m - ref.x_m, a.y_m - ref.y_m);
   const double err_b = std::hypot(b.x_m - ref.x_m, b.y_m - ref.y_m);
-  EXPECT_LT(err_a, 0.01);
+  EXPECT_LT(err_a, 2.5e-3);
   EXPECT_GT(err_b, 3 * err_a);
-  EXPECT_NEAR(a.yaw_rad, ref.yaw_rad, 0.01);
+  EXPECT_NEAR(a.yaw_rad, ref.yaw_rad, 2.5e-3);
   EXPECT_GT(std::fabs(ref.yaw_rad), 1.0);  // it did turn
+}
+
+// Largest ratio, over the four contacts, of the contact force to its Coulomb limit on the friction
+// ellipse, sqrt((F_x/μN)² + (F_y/(λμN))²); a force on a lifted wheel counts as infinite.
+double coulomb_ratio(const sim::VehicleState& s, double lateral_ratio) {
+  double worst = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double fx = s.force_x_n[i], fy = s.force_y_n[i];
+    if (!(s.normal_n[i] > 0.0)) {
+      if (fx != 0.0 || fy != 0.0) return INFINITY;
+      continue;
+    }
+    const double lim = s.mu[i] * s.normal_n[i];
+    worst = std::fmax(worst, std::hypot(fx / lim, fy / (lateral_ratio * lim)));
+  }
+  return worst;
+}
+
+// Drives straight at v with the per-side speed loop on `ground` until steady (4 s).
+void cruise(sim::Vehicle& v, double speed_mps) {
+  sim::SpeedLoop loop;
+  const double w = speed_mps / 0.075;
+  for (int k = 0; k < 4000; ++k) v.step(loop.update(sim::side_setpoints(w, w), v.state(), 1e-3));
+}
+
+// Tests braking (all four wheels held) from a straight run at 0.4 and 0.9 m/s on μ = 0.7: the held
+// wheels skid, so the body decelerates at the Coulomb limit μg = 6.865 m/s² (ΣμN = μMg whatever the load
+// transfer) and stops after t = v/(μg) (58.3 ms, 131 ms) and d = v²/(2μg) (11.65 mm, 59.0 mm). The peak
+// acceleration stays at μg (never a one-step stop) and the robot does not tip: it needs a/g > a/h = 0.833.
+TEST(Vehicle, BrakingSkidsToAStopAtMuG) {
+  const double mu = 0.7;
+  const sim::PlaneGround flat(mu, 0.02);
+  for (double v0 : {0.4, 0.9}) {
+    sim::Vehicle v(sim::VehicleParams{}, flat);
+    cruise(v, v0);
+    ASSERT_NEAR(v.state().vx_mps, v0, 1e-3);
+    const double x0 = v.state().x_m, t0 = v.state().time_s;
+    double t_stop = -1, peak = 0, worst = 0;
+    for (int k = 0; k < 1000; ++k) {
+      const double vx = v.state().vx_mps, vy = v.state().vy_mps;
+      v.step(held());
+      const sim::VehicleState& s = v.state();
+      peak = std::fmax(peak, std::hypot(s.vx_mps - vx, s.vy_mps - vy) / 1e-3);
+      worst = std::fmax(worst, coulomb_ratio(s, 1.0));
+      if (t_stop < 0 && s.vx_mps < 1e-3) t_stop = s.time_s - t0;
+      ASSERT_FALSE(s.tipped_over) << v0 << " at " << s.time_s - t0;
+    }
+    const double a = mu * kG;
+    EXPECT_NEAR(t_stop, (v0 - 1e-3) / a, 0.05 * v0 / a) << v0;
+    EXPECT_NEAR(v.state().x_m - x0, v0 * v0 / (2 * a), 0.05 * v0 * v0 / (2 * a)) << v0;
+    EXPECT_LT(peak, 1.1 * a) << v0;
+    EXPECT_GT(peak, 0.95 * a) << v0;  // it does skid at the limit
+    EXPECT_LT(worst, 1.002) << v0;
+    EXPECT_LT(std::fabs(v.state().vx_mps), 1e-6) << v0;  // at rest (flat ground: no creep)
+    EXPECT_GT(v.state().stability_margin_nm, 0.0);
+  }
+}
+
+// Tests that braking tips the robot exactly when the physics says so: skidding at μg, the resultant of
+// gravity and the inertial force passes outside the front contacts when μ > a/h = 0.10/0.12 = 0.833.
+// μ = 0.78 stops without tipping; μ = 0.95 tips over the front edge (RectForceAngle edge 1) once the
+// lagged acceleration (τ = 20 ms) reaches g a/h: t = −τ ln(1 − (a/h)/μ) = 42 ms after the brakes close,
+// not in the first steps. Start: rolling straight at 0.9 m/s (set directly: a traction-limited launch at
+// μ = 0.95 would itself tip the robot backwards).
+TEST(Vehicle, BrakingTipsOverTheFrontOnlyAboveMuOfAOverH) {
+  for (double mu : {0.78, 0.95}) {
+    const sim::PlaneGround flat(mu, 0.02);
+    sim::Vehicle v(sim::VehicleParams{}, flat);
+    sim::VehicleState& s0 = v.mutable_state();
+    s0.vx_mps = 0.9;
+    s0.wheel_speed_radps = {12.0, 12.0, 12.0, 12.0};
+    double t_tip = -1, peak = 0;
+    for (int k = 0; k < 300 && t_tip < 0; ++k) {
+      const double vx = v.state().vx_mps;
+      v.step(held());
+      if (v.state().tipped_over) {
+        t_tip = v.state().time_s;
+      } else {
+        peak = std::fmax(peak, std::fabs(v.state().vx_mps - vx) / 1e-3);
+      }
+    }
+    EXPECT_LT(peak, 1.1 * mu * kG) << mu;
+    if (mu < 0.1 / 0.12) {
+      EXPECT_LT(t_tip, 0.0) << mu;
+      EXPECT_LT(v.state().vx_mps, 1e-3);
+    } else {
+      const double expected = -0.02 * std::log(1 - (0.10 / 0.12) / mu);
+      EXPECT_NEAR(t_tip, expected, 0.004) << mu;
+      EXPECT_EQ(v.state().critical_edge, 1);  // front: FR→FL
+    }
+  }
+}
+
+// Tests that sudden changes of the wheel speed command keep every contact force within its Coulomb limit
+// μN (tolerance 0.2%) in every step: from a 0.4 m/s cruise on μ = 0.7, a speed-loop setpoint step to
+// 12 rad/s, voltage jumps to +12 V and to −12 V on all wheels, and opposite ±12 V jumps per side (spin).
+// Each case makes the wheels break loose (slip > 5 cm/s), so the bound is exercised while sliding.
+TEST(Vehicle, CommandStepsKeepContactForcesWithinCoulomb) {
+  const sim::PlaneGround flat(0.7, 0.02);
+  for (int c = 0; c < 4; ++c) {
+    sim::Vehicle v(sim::VehicleParams{}, flat);
+    cruise(v, 0.4);
+    sim::SpeedLoop loop;
+    double worst = 0, max_slip = 0;
+    for (int k = 0; k < 400; ++k) {
+      sim::VehicleInput in;
+      if (c == 0) in = loop.update(sim::side_setpoints(12, 12), v.state(), 1e-3);
+      if (c == 1) in = volts(12, 12);
+      if (c == 2) in = volts(-12, -12);
+      if (c == 3) in = volts(12, -12);
+      v.step(in);
+      worst = std::fmax(worst, coulomb_ratio(v.state(), 1.0));
+      for (int i = 0; i < 4; ++i)
+        max_slip = std::fmax(max_slip, std::hypot(v.state().slip_x_mps[i], v.state().slip_y_mps[i]));
+    }
+    EXPECT_LT(worst, 1.002) << c;
+    EXPECT_GT(max_slip, 0.05) << c;
+    EXPECT_FALSE(v.state().tipped_over) << c;
+  }
+}
+
+// Tests a sideways push (a collision leaves the parked robot sliding left at 0.5 m/s, wheels held): the
+// contacts slide laterally at the Coulomb limit, so it stops after v/(μg) = 72.8 ms and 18.2 mm (μ = 0.7),
+// without yawing, with every force within μN.
+TEST(Vehicle, SidewaysPushSlidesOutAtMuG) {
+  const double mu = 0.7, v0 = 0.5, a = mu * kG;
+  const sim::PlaneGround flat(mu, 0.02);
+  sim::Vehicle v(sim::VehicleParams{}, flat);
+  for (int k = 0; k < 100; ++k) v.step(held());
+  v.mutable_state().vy_mps = v0;
+  double t_stop = -1, worst = 0;
+  for (int k = 0; k < 300; ++k) {
+    v.step(held());
+    worst = std::fmax(worst, coulomb_ratio(v.state(), 1.0));
+    if (t_stop < 0 && v.state().vy_mps < 1e-3) t_stop = v.state().time_s - 0.1;
+  }
+  EXPECT_NEAR(t_stop, (v0 - 1e-3) / a, 0.03 * v0 / a);
+  EXPECT_NEAR(v.state().y_m, v0 * v0 / (2 * a), 0.03 * v0 * v0 / (2 * a));
+  EXPECT_NEAR(v.state().yaw_rad, 0.0, 1e-9);
+  EXPECT_LT(worst, 1.002);
+  EXPECT_FALSE(v.state().tipped_over);
+}
+
+// Tests that one long step (20 ms) is backward Euler of the regularised Coulomb law, not of a damping
+// frozen at the start slip: braking from 0.4 m/s on μ = 0.7 with all wheels held, every contact has the
+// slip v, so v⁺ solves v⁺ + κ v⁺/sqrt(v⁺² + ε²) = v with κ = μ g h = 0.1373 m/s (solved here by bisection):
+// 0.2627, 0.1254, then it sticks with a few mm/s left, and never reverses. (The frozen damping μN/|v|
+// would give v⁺ = v/(1 + κ/v) = 0.298 in the first step.)
+TEST(Vehicle, LongStepIsBackwardEulerOfCoulomb) {
+  const double mu = 0.7, h = 0.02, eps = 1e-3, kappa = mu * kG * h;
+  const sim::PlaneGround flat(mu, 0.02);
+  sim::Vehicle v(sim::VehicleParams{}, flat);
+  v.mutable_state().vx_mps = 0.4;
+  double expected = 0.4;
+  for (int k = 0; k < 4; ++k) {
+    double lo = 0.0, hi = expected;  // the root lies in [0, v] (the left side is increasing in v⁺)
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (mid + kappa * mid / std::sqrt(mid * mid + eps * eps) > expected ? hi : lo) = mid;
+    }
+    expected = 0.5 * (lo + hi);
+    v.step(held(), h);
+    // The contact solve stops at 0.1% of the force: 1.4e-4 m/s here.
+    EXPECT_NEAR(v.state().vx_mps, expected, 2e-4) << k;
+    EXPECT_GE(v.state().vx_mps, 0.0) << k;
+    expected = v.state().vx_mps;
+  }
+  EXPECT_LT(v.state().vx_mps, 0.005);
+}
+
+// Tests, with a fixed seed, random violent states (body and wheel velocities), random voltages and
+// brakes, slopes, μ, anisotropy and steps from 0.1 to 20 ms: every contact force stays inside its
+// friction ellipse (up to the 0.1% tolerance of the contact solve), every state stays finite, the solve
+// never needs more than its iteration limit, and sliding actually happens (so the bound is exercised).
+TEST(Vehicle, ContactForcesNeverExceedCoulombLimit) {
+  std::mt19937 rng(20240611);
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  int sliding_steps = 0;
+  for (int c = 0; c < 40; ++c) {
+    const double mu = 0.3 + 0.8 * uni(rng), lat = uni(rng) < 0.5 ? 1.0 : 0.2 + 0.8 * uni(rng);
+    const sim::PlaneGround ground(mu, 0.03, 0.3 * (uni(rng) - 0.5), 0.3 * (uni(rng) - 0.5));
+    sim::VehicleParams p;
+    p.friction.lateral_ratio = lat;
+    sim::Vehicle v(p, ground);
+    sim::VehicleState& s0 = v.mutable_state();
+    s0.vx_mps = 3.0 * (uni(rng) - 0.5);
+    s0.vy_mps = 2.0 * (uni(rng) - 0.5);
+    s0.omega_radps = 8.0 * (uni(rng) - 0.5);
+    for (double& w : s0.wheel_speed_radps) w = 40.0 * (uni(rng) - 0.5);
+    const double dt = std::pow(10.0, -4.0 + 2.3 * uni(rng));
+    sim::VehicleInput in;
+    for (int k = 0; k < 300; ++k) {
+      if (k % 50 == 0) {
+        for (int i = 0; i < 4; ++i) {
+          in.voltage_v[i] = 28.0 * (uni(rng) - 0.5);
+          in.hold[i] = uni(rng) < 0.2;
+        }
+      }
+      v.step(in, dt);
+      const sim::VehicleState& s = v.state();
+      if (s.tipped_over) break;
+      ASSERT_LE(coulomb_ratio(s, lat), 1.0 + p.contact_tolerance + 1e-9) << c << " step " << k;
+      ASSERT_LE(s.contact_solves, p.contact_max_iterations + 1);
+      ASSERT_TRUE(std::isfinite(s.x_m) && std::isfinite(s.vx_mps) && std::isfinite(s.omega_radps)) << c;
+      for (int i = 0; i < 4; ++i)
+        if (std::hypot(s.slip_x_mps[i], s.slip_y_mps[i]) > 0.05) ++sliding_steps;
+    }
+  }
+  EXPECT_GT(sliding_steps, 1000);
 }
 
 // Tests that two identical runs give bit-identical states (no randomness, no hidden state).
@@ -335,6 +551,7 @@ TEST(Vehicle, SpecificForceInSteadyTurn) {
   EXPECT_NEAR(s.specific_force_B_mps2[1], s.vx_mps * s.omega_radps, 1e-4);
   EXPECT_NEAR(s.specific_force_B_mps2[0], -s.vy_mps * s.omega_radps, 1e-4);
   EXPECT_GT(s.specific_force_B_mps2[1], 0.2);
+  EXPECT_EQ(s.contact_solves, 1);  // steady: the first guess of the contact damping is consistent
 }
 
 // Tests bad input: invalid parameters throw with the field's name, a bad dt throws, a NaN voltage is 0 V.
@@ -358,6 +575,14 @@ TEST(Vehicle, BadInput) {
   EXPECT_EQ(v.state().motor_voltage_v[0], 0.0);
   EXPECT_EQ(v.state().x_m, 0.0);
   EXPECT_THROW(v.reset(0, 0, 0, 1.5), std::invalid_argument);
+  p = sim::VehicleParams{};
+  p.contact_tolerance = 0.0;
+  EXPECT_EQ(sim::validate(p), "contact_tolerance must be in (0, 1)");
+  p.contact_tolerance = NAN;
+  EXPECT_NE(sim::validate(p).find("contact_tolerance"), std::string::npos);
+  p = sim::VehicleParams{};
+  p.contact_max_iterations = -1;
+  EXPECT_NE(sim::validate(p).find("contact_max_iterations"), std::string::npos);
 }
 
 }  // namespace
