@@ -1,8 +1,10 @@
 #include "sim/runner.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 
 #include "core/kinematics.h"
 
@@ -47,7 +49,351 @@ constexpr double kScannerX_m = 0.10, kScannerZ_m = 0.20, kMastZ_m = 0.30;
 
 }  // namespace
 
-struct Simulation::Impl {
+// ---------------------------------------------------------------------------------------------------
+// Board conversions
+
+namespace board {
+
+uint16_t adc_counts(uint32_t mv) {
+  const uint32_t c = static_cast<uint32_t>((static_cast<uint64_t>(mv) * 1023u) / kAdcRefMv);
+  return static_cast<uint16_t>(c > 1023u ? 1023u : c);
+}
+
+uint32_t adc_mv_for_counts(uint16_t counts) {
+  if (counts > 1023) counts = 1023;
+  return (static_cast<uint32_t>(counts) * kAdcRefMv + 1022u) / 1023u;  // ceil(counts · 5000 / 1023)
+}
+
+uint16_t joystick_counts(double x) {
+  if (std::isnan(x)) return 512;
+  const double c = std::round(511.5 + 511.5 * x);
+  return static_cast<uint16_t>(c < 0 ? 0 : (c > 1023 ? 1023 : c));
+}
+
+uint32_t volts_to_mv(double v) {
+  if (!(v > 0)) return 0;
+  const double mv = std::round(v * 1000.0);
+  return mv > kAdcRefMv ? kAdcRefMv : static_cast<uint32_t>(mv);
+}
+
+double edge_time(double t0_s, double dt_s, int64_t n, int64_t k) {
+  return t0_s + dt_s * (static_cast<double>(k) - 0.5) / static_cast<double>(n);
+}
+
+int64_t decoded_count(int64_t q, bool x4) {
+  if (x4) return q;
+  const int64_t a = q + 1;  // A changes on odd positions: floor((q + 1) / 2)
+  return a >= 0 ? a / 2 : -((-a + 1) / 2);
+}
+
+uint8_t firmware_range_status(RangeStatus status, uint16_t range_mm) {
+  return status == RangeStatus::kValid && range_mm < kVl53l0xOutOfRangeMm ? 0 : 4;
+}
+
+uint16_t lm75_register(double t) {
+  if (std::isnan(t)) return 0;
+  double half = std::floor(2.0 * t);
+  half = half < -110.0 ? -110.0 : (half > 250.0 ? 250.0 : half);
+  return static_cast<uint16_t>(static_cast<int16_t>(half) * 128);
+}
+
+float lm75_celsius(uint16_t reg) { return static_cast<float>(static_cast<int16_t>(reg & 0xFF80)) * (1.0f / 256.0f); }
+
+int16_t mpu_accel_raw(double a) { return imu_to_raw(a, 2.0 * kStandardGravity_mps2); }
+float mpu_accel_mps2(int16_t raw) { return static_cast<float>(raw) * (9.80665f / 16384.0f); }
+int16_t mpu_gyro_raw(double w) { return imu_to_raw(w, 250.0 * kDegToRad); }
+float mpu_gyro_radps(int16_t raw) { return static_cast<float>(raw) * (3.14159265358979f / 180.0f / 131.0f); }
+
+}  // namespace board
+
+int64_t BoardFrame::encoder_at(int side, double t_s) const {
+  const int s = side ? 1 : 0;
+  const int64_t d = encoder_to[s] - encoder_from[s];
+  if (d == 0 || t_s < t0_s) return encoder_from[s];
+  const int64_t n = d < 0 ? -d : d;
+  // Edges k = 1..n at t0 + dt (k − ½)/n: those with edge_time ≤ t.
+  int64_t k = static_cast<int64_t>(std::floor((t_s - t0_s) / dt_s * static_cast<double>(n) + 0.5));
+  k = k < 0 ? 0 : (k > n ? n : k);
+  while (k < n && board::edge_time(t0_s, dt_s, n, k + 1) <= t_s) ++k;
+  while (k > 0 && board::edge_time(t0_s, dt_s, n, k) > t_s) --k;
+  return encoder_from[s] + (d < 0 ? -k : k);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The scripted companion
+
+ScriptedCompanion::ScriptedCompanion(const Params& p) : p_(p) {
+  if (!(p.command_period_s > 0) || !(p.mode_retry_s > 0))
+    throw std::invalid_argument("ScriptedCompanion: command_period_s and mode_retry_s must be > 0");
+  if (p.scan_step_period_ms < 1 || p.scan_step_period_ms > 10000)
+    throw std::invalid_argument("ScriptedCompanion: scan_step_period_ms must be in 1..10000");
+}
+
+void ScriptedCompanion::inject(const std::vector<uint8_t>& bytes) { inject_.insert(inject_.end(), bytes.begin(), bytes.end()); }
+
+void ScriptedCompanion::send(const core::proto::Message& m0, std::vector<uint8_t>& out) {
+  core::proto::Message m = m0;
+  m.seq = seq_++;
+  uint8_t buf[core::proto::kMaxWireBytes];
+  const size_t n = core::proto::encode_frame(m, buf, sizeof buf);
+  out.insert(out.end(), buf, buf + n);
+  bytes_sent_ += n;
+}
+
+void ScriptedCompanion::tick(double t_s, const DriveSegment* seg, std::vector<uint8_t>& out) {
+  using core::proto::Message;
+  using core::proto::Mode;
+  using core::proto::MsgType;
+  now_s_ = t_s;
+  const bool changed = !started_ || seg != segment_;
+  started_ = true;
+  segment_ = seg;
+  // What the segment wants.
+  Mode want = Mode::kAuto;
+  setpoint_[0] = setpoint_[1] = 0;
+  if (seg && seg->kind == DriveSegment::Kind::kJoystick) {
+    want = Mode::kManual;
+  } else if (seg && seg->kind == DriveSegment::Kind::kWheelSpeeds) {
+    setpoint_[0] = seg->omega_left_radps;
+    setpoint_[1] = seg->omega_right_radps;
+  } else if (seg && seg->kind == DriveSegment::Kind::kTwist) {
+    const core::WheelSpeeds w = core::diff_drive_inverse(core::ControllerParams{}.geometry, static_cast<core::real>(seg->speed_mps),
+                                                         static_cast<core::real>(seg->yaw_rate_radps));
+    setpoint_[0] = w.left_radps;
+    setpoint_[1] = w.right_radps;
+  }
+  const bool want_changed = want != want_;
+  want_ = want;
+  if (silent_) return;
+  if (!inject_.empty()) {
+    out.insert(out.end(), inject_.begin(), inject_.end());
+    bytes_sent_ += inject_.size();
+    inject_.clear();
+  }
+  const bool have_t = telemetry_count_ > 0;
+  const Mode robot = have_t ? static_cast<Mode>(telemetry_.mode) : Mode::kBoot;
+  if (robot != want && (want_changed || changed || t_s - last_mode_request_s_ >= p_.mode_retry_s - 1e-9)) {
+    Message m;
+    m.type = MsgType::kSetMode;
+    m.set_mode.mode = static_cast<uint8_t>(want);
+    send(m, out);
+    last_mode_request_s_ = t_s;
+  }
+  if (p_.send_gains && !gains_acked_ && t_s - last_gains_request_s_ >= p_.mode_retry_s - 1e-9) {
+    Message m;
+    m.type = MsgType::kSetPidGains;
+    auto milli = [](double g) {
+      const double v = std::round(g * 1000.0);
+      return static_cast<uint16_t>(v < 0 ? 0 : (v > 65535 ? 65535 : v));
+    };
+    m.set_pid_gains = core::proto::SetPidGains{milli(p_.kp), milli(p_.ki), milli(p_.kd)};
+    send(m, out);
+    last_gains_request_s_ = t_s;
+  }
+  const bool scanning = have_t && (telemetry_.status & core::kStatusScanning);
+  if (p_.scan && !scanning && (changed || t_s - last_scan_request_s_ >= p_.mode_retry_s - 1e-9)) {
+    Message m;
+    m.type = MsgType::kScanControl;
+    m.scan_control = core::proto::ScanControl{p_.scan_step_period_ms, 1};
+    send(m, out);
+    last_scan_request_s_ = t_s;
+  }
+  if (changed || want_changed || t_s - last_command_s_ >= p_.command_period_s - 1e-9) {
+    Message m;
+    if (want == Mode::kAuto && seg && seg->kind == DriveSegment::Kind::kTwist) {
+      m.type = MsgType::kSetTwist;
+      m.set_twist.v_mm_s = core::proto::to_fixed_i16(static_cast<core::real>(seg->speed_mps), 1000.0f);
+      m.set_twist.omega_mrad_s = core::proto::to_fixed_i16(static_cast<core::real>(seg->yaw_rate_radps), 1000.0f);
+    } else if (want == Mode::kAuto) {
+      m.type = MsgType::kSetWheelSpeeds;
+      m.set_wheel_speeds.left_crad_s = core::proto::to_fixed_i16(static_cast<core::real>(setpoint_[0]), 100.0f);
+      m.set_wheel_speeds.right_crad_s = core::proto::to_fixed_i16(static_cast<core::real>(setpoint_[1]), 100.0f);
+    } else {
+      m.type = MsgType::kHeartbeat;
+    }
+    send(m, out);
+    last_command_s_ = t_s;
+  }
+}
+
+void ScriptedCompanion::receive(uint8_t byte) {
+  using core::proto::DecodeStatus;
+  using core::proto::MsgType;
+  ++bytes_received_;
+  core::proto::Message m;
+  const DecodeStatus st = decoder_.feed(byte, m);
+  const uint16_t gaps = decoder_.counters().seq_gaps;
+  seq_gaps_ += static_cast<uint16_t>(gaps - last_seq_gaps_);
+  last_seq_gaps_ = gaps;
+  if (st == DecodeStatus::kNone) return;
+  if (st != DecodeStatus::kMessage) {
+    ++frame_errors_;
+    return;
+  }
+  ++frames_;
+  switch (m.type) {
+    case MsgType::kTelemetry:
+      telemetry_ = m.telemetry;
+      telemetry_t_s_ = now_s_;
+      ++telemetry_count_;
+      break;
+    case MsgType::kAck:
+      if (m.ack.result != static_cast<uint8_t>(core::proto::AckResult::kOk)) ++acks_refused_;
+      if (m.ack.acked_type == static_cast<uint8_t>(MsgType::kSetPidGains) &&
+          m.ack.result == static_cast<uint8_t>(core::proto::AckResult::kOk))
+        gains_acked_ = true;
+      break;
+    case MsgType::kFaultEvent: ++fault_events_; break;
+    case MsgType::kScanBatch: scan_points_ += m.scan_batch.count; break;
+    default: break;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------
+// The in-process controller
+
+CoreLoopController::CoreLoopController(const CoreLoopParams& p) : p_(p), ctrl_(p.controller) {
+  if (!(p.loop_period_s > 0) || !std::isfinite(p.loop_period_s) || !(p.baud > 0) || !std::isfinite(p.baud))
+    throw std::invalid_argument("CoreLoopController: loop_period_s and baud must be finite and > 0");
+  byte_s_ = 10.0 / p.baud;
+}
+
+core::BridgeOutput CoreLoopController::bridge(int side) const { return side == 0 ? ctrl_.outputs().left : ctrl_.outputs().right; }
+
+void CoreLoopController::advance(RoverBoard& board) {
+  const BoardFrame& f = board.frame();
+  const double t_end = f.t0_s + f.dt_s;
+  uint8_t b = 0;
+  double sent = 0;
+  while (board.take_downlink(t_end, &b, &sent)) {
+    const double arrive = std::max(sent, rx_line_free_s_) + byte_s_;
+    rx_line_free_s_ = arrive;
+    rx_.push_back({arrive, b});
+  }
+  for (double t : f.geiger_pulses_s) pulses_.push_back(t);
+  while (next_loop_s_ < t_end - 1e-12) {
+    loop_once(board, next_loop_s_);
+    next_loop_s_ = static_cast<double>(loops_) * p_.loop_period_s;
+  }
+  while (!tx_.empty() && tx_.front().first <= t_end + 1e-12) {
+    board.uplink(tx_.front().second, tx_.front().first);
+    tx_.pop_front();
+  }
+}
+
+void CoreLoopController::loop_once(RoverBoard& board, double t) {
+  const BoardFrame& f = board.frame();
+  while (!tx_.empty() && tx_.front().first <= t + 1e-12) {
+    board.uplink(tx_.front().second, tx_.front().first);
+    tx_.pop_front();
+  }
+  core::ControllerInputs& in = in_;
+  in.now_us = static_cast<uint32_t>(static_cast<uint64_t>(std::llround(t * 1e6)));
+  for (int s = 0; s < 2; ++s) in.encoder_counts[s] = static_cast<int32_t>(board::decoded_count(f.encoder_at(s, t), p_.encoder_x4));
+  uint16_t pulses = 0;
+  while (!pulses_.empty() && pulses_.front() <= t + 1e-12) {
+    ++pulses;
+    pulses_.pop_front();
+  }
+  in.geiger_pulses = pulses;
+  in.index_pulse = index_pending_;
+  index_pending_ = false;
+  // ADC: at set-up every channel is read; then each loop takes the conversion started in the previous
+  // loop and starts the next channel (firmware/adc_scan.cpp).
+  if (loops_ == 0) {
+    for (int ch = 0; ch < 4; ++ch) adc_[ch] = board::adc_counts(f.adc_mv[ch]);
+    adc_sample_ = board::adc_counts(f.adc_mv[0]);
+    adc_channel_ = 0;
+  } else {
+    adc_[adc_channel_] = adc_sample_;
+    adc_channel_ = (adc_channel_ + 1) % 4;
+    adc_sample_ = board::adc_counts(f.adc_mv[adc_channel_]);
+  }
+  in.throttle_adc = adc_[0];
+  in.steer_adc = adc_[1];
+  in.gas_adc[0] = adc_[2];
+  in.gas_adc[1] = adc_[3];
+  // I2C: the IMU on even loops, the LM75 at set-up and then every 250 ms on odd loops.
+  if (loops_ % 2 == 0) {
+    in.imu_valid = f.imu_valid;
+    if (f.imu_valid) {
+      for (int i = 0; i < 3; ++i) in.accel_mps2[i] = board::mpu_accel_mps2(board::mpu_accel_raw(f.accel_mps2[i]));
+      in.gyro_z_radps = board::mpu_gyro_radps(board::mpu_gyro_raw(f.gyro_radps[2]));
+    }
+  } else if (t - last_temp_read_s_ >= 0.25 - 1e-9) {
+    last_temp_read_s_ = t;
+    in.temperature_valid = f.temperature_valid;
+    if (f.temperature_valid) in.temperature_c = board::lm75_celsius(board::lm75_register(f.temperature_c));
+  }
+  if (loops_ == 0) {
+    last_temp_read_s_ = t;
+    in.temperature_valid = f.temperature_valid;
+    if (f.temperature_valid) in.temperature_c = board::lm75_celsius(board::lm75_register(f.temperature_c));
+  }
+  // VL53L0X: polled every loop; a result in the first loop after it completed; abandoned after 100 ms.
+  in.range_new = false;
+  if (range_pending_) {
+    if (range_.valid && t + 1e-12 >= range_done_s_) {
+      in.range_new = true;
+      in.range_mm = range_.range_mm;
+      in.range_status = board::firmware_range_status(range_.status, range_.range_mm);
+      range_pending_ = false;
+    } else if (t - range_start_s_ >= 0.1) {
+      range_pending_ = false;
+    }
+  }
+  while (!rx_.empty() && rx_.front().first <= t + 1e-12) {
+    ctrl_.feed_byte(rx_.front().second);
+    rx_.pop_front();
+  }
+  const core::ControllerOutputs& out = ctrl_.step(in);
+  if (out.step_pulse) {
+    index_pending_ = board.step_pulse(t, out.step_dir_cw) || index_pending_;
+    range_ = board.measure_range(t);
+    range_pending_ = true;
+    range_start_s_ = t;
+    range_done_s_ = t + board.range_budget_s();
+  }
+  const size_t room = p_.tx_buffer_bytes > tx_.size() ? p_.tx_buffer_bytes - tx_.size() : 0;
+  if (room > 0) {
+    uint8_t buf[256];
+    const size_t n = ctrl_.take_tx(buf, std::min(room, sizeof buf));
+    for (size_t i = 0; i < n; ++i) {
+      const double done = std::max(t, tx_line_free_s_) + byte_s_;
+      tx_line_free_s_ = done;
+      tx_.push_back({done, buf[i]});
+    }
+  }
+  ++loops_;
+}
+
+std::vector<std::string> controller_loop_warnings(const Scenario& sc, const CoreLoopParams& p) {
+  std::vector<std::string> w;
+  const int64_t edges = sc.sensors.encoder.counts_per_rev;
+  const int64_t per_count = p.encoder_x4 ? 1 : 2;
+  const int64_t want = static_cast<int64_t>(p.controller.encoder_counts_per_rev) * per_count;
+  if (edges != want) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "the encoder gives %lld quadrature edges per wheel turn, but the controller decodes %s and assumes %u "
+                  "counts per turn (%lld edges): its wheel speeds are off by %.3gx (set sensors.encoder.counts_per_rev = %lld)",
+                  static_cast<long long>(edges), p.encoder_x4 ? "x4" : "x2 (both edges of A)",
+                  static_cast<unsigned>(p.controller.encoder_counts_per_rev), static_cast<long long>(want),
+                  static_cast<double>(want) / static_cast<double>(edges), static_cast<long long>(want));
+    w.emplace_back(buf);
+  }
+  const StepperParams& st = sc.sensors.scanner.stepper;
+  const double step_rad = 2.0 * M_PI / (static_cast<double>(st.full_steps_per_rev) * st.microsteps);
+  if (sc.sensors.scanner_enabled && std::abs(step_rad - double(p.controller.scan.angle_step_rad)) > 1e-6) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "the scanner makes %d steps per revolution, the controller assumes %.0f: scan angles are wrong",
+                  st.full_steps_per_rev * st.microsteps, 2.0 * M_PI / double(p.controller.scan.angle_step_rad));
+    w.emplace_back(buf);
+  }
+  return w;
+}
+
+struct Simulation::Impl : public RoverBoard {
   const Scenario& sc;
   Vehicle vehicle;
   SpeedLoop loop;
@@ -74,7 +420,26 @@ struct Simulation::Impl {
   double prev_x = 0, prev_y = 0;
   FaultFlags prev_faults[9] = {};
 
-  Impl(const Scenario& s, uint64_t seed)
+  // --- controller in the loop (null / unused in the scripted mode)
+  RobotController* ctl = nullptr;
+  std::unique_ptr<CoreLoopController> own_ctl;
+  std::unique_ptr<ScriptedCompanion> companion;
+  BoardFrame frame_;
+  std::deque<std::pair<double, uint8_t>> downlink;  // send time, byte
+  std::vector<uint8_t> tx_scratch;
+  Stepper ctl_stepper;   // the scanner the controller steps (the autonomous RangeScanner is idle)
+  Vl53l0x ctl_ranger;
+  struct PendingScan {
+    ScanRecord rec;
+  };
+  std::deque<PendingScan> pending_scans;  // measurements not yet completed
+  bool last_index = false;
+  int64_t enc_prev[2] = {0, 0}, enc_now[2] = {0, 0};
+  std::vector<double> geiger_last;  // pulse times of the last step
+  uint8_t last_mode = 0xFF;
+  uint16_t last_latched = 0;
+
+  Impl(const Scenario& s, uint64_t seed, RobotController* external)
       : sc(s),
         vehicle(s.vehicle, *s.ground, s.start_x_m, s.start_y_m, s.start_yaw_rad, s.start_soc),
         loop(s.speed_loop),
@@ -87,7 +452,28 @@ struct Simulation::Impl {
         h2s(s.sensors.h2s, seed, kIdH2s),
         geiger(s.sensors.geiger, seed, kIdGeiger),
         temperature(s.sensors.temperature, seed, kIdTemperature),
-        seismic(StaLtaParams{s.sensors.imu.rate_hz, 0.5, 10.0, 4.0, 1.5}) {
+        seismic(StaLtaParams{s.sensors.imu.rate_hz, 0.5, 10.0, 4.0, 1.5}),
+        ctl_stepper(s.sensors.scanner.stepper, sensor_seed(seed, kIdScanner, RngStream::kAux)),
+        ctl_ranger(s.sensors.scanner.ranger, seed, kIdScanner) {
+    if (external) {
+      ctl = external;
+    } else if (s.controller.loop == ControllerLoop::kCore) {
+      CoreLoopParams cp;
+      cp.loop_period_s = s.controller.loop_period_s;
+      cp.baud = s.controller.baud;
+      own_ctl = std::make_unique<CoreLoopController>(cp);
+      ctl = own_ctl.get();
+    }
+    if (ctl) {
+      ScriptedCompanion::Params cp;
+      cp.command_period_s = s.controller.command_period_s;
+      cp.scan = s.sensors.scanner_enabled;
+      cp.send_gains = s.controller.send_gains;
+      cp.kp = s.speed_loop.pid.gains.kp;
+      cp.ki = s.speed_loop.pid.gains.ki;
+      cp.kd = s.speed_loop.pid.gains.kd;
+      companion = std::make_unique<ScriptedCompanion>(cp);
+    }
     log_every = std::max<uint64_t>(1, static_cast<uint64_t>(std::llround(1.0 / (s.log_rate_hz * s.step_s))));
     prev_x = s.start_x_m;
     prev_y = s.start_y_m;
@@ -95,6 +481,9 @@ struct Simulation::Impl {
     const VehicleState& v = vehicle.state();
     field = sc.fields->sample(mast_position(v), 0.0);
     sum.min_stability_margin_nm = v.stability_margin_nm;
+    // A controller reads its sensors from its first loop at t = 0: take the t = 0 samples now (the
+    // scripted mode's first samples come after the first step).
+    if (ctl) sense(nullptr);
   }
 
   Eigen::Vector3d mast_position(const VehicleState& v) const { return Eigen::Vector3d(v.x_m, v.y_m, v.z_m + kMastZ_m); }
@@ -119,8 +508,12 @@ struct Simulation::Impl {
     }
     if (obs) {
       char buf[160];
-      std::snprintf(buf, sizeof buf, "drive segment %zu (line %d): %s, setpoints %.3g / %.3g rad/s for %.3g s", segment,
-                    d.line, hold ? "hold" : "drive", setpoint_left, setpoint_right, d.duration_s);
+      if (d.kind == DriveSegment::Kind::kJoystick)
+        std::snprintf(buf, sizeof buf, "drive segment %zu (line %d): joystick throttle %.3g, steer %.3g for %.3g s", segment,
+                      d.line, d.joystick_throttle, d.joystick_steer, d.duration_s);
+      else
+        std::snprintf(buf, sizeof buf, "drive segment %zu (line %d): %s, setpoints %.3g / %.3g rad/s for %.3g s", segment,
+                      d.line, hold ? "hold" : "drive", setpoint_left, setpoint_right, d.duration_s);
       obs->on_event({t, "segment", buf});
     }
   }
@@ -201,7 +594,7 @@ struct Simulation::Impl {
       }
     }
     fault_event(0, "imu_gyro", imu.gyro_faults(), t, obs);
-    if (sc.sensors.scanner_enabled) {
+    if (sc.sensors.scanner_enabled && !ctl) {
       const double beam = v.yaw_rad + scanner.beam_yaw_B_rad();
       const Vec2 origin(v.x_m + kScannerX_m * v.cos_yaw, v.y_m + kScannerX_m * v.sin_yaw);
       const double max_m = sc.sensors.scanner.ranger.max_range_m * 1.5;
@@ -233,6 +626,16 @@ struct Simulation::Impl {
     fault_event(3, "co", co.active_faults(), t, obs);
     fault_event(4, "h2s", h2s.active_faults(), t, obs);
     geiger_total += static_cast<uint64_t>(geiger.step(t, RadiationTruth{field.dose_rate_usv_h}));
+    if (ctl) {
+      geiger_last = geiger.pulse_times_s();
+      // The side's encoder as the controller sees it: the mean of its two wheels' encoders (the host
+      // speed loop's per-side measurement too). Floor of the mean: monotonic when either count moves.
+      for (int side = 0; side < 2; ++side) {
+        const int64_t sum = encoders[side == 0 ? 0 : 2].reading().count + encoders[side == 0 ? 1 : 3].reading().count;
+        enc_prev[side] = enc_now[side];
+        enc_now[side] = sum >= 0 ? sum / 2 : -((-sum + 1) / 2);
+      }
+    }
     fault_event(5, "geiger", geiger.active_faults(), t, obs);
     temperature.step(t, TemperatureTruth{field.temperature_c});
     fault_event(6, "temperature", temperature.active_faults(), t, obs);
@@ -271,6 +674,133 @@ struct Simulation::Impl {
     if (obs) obs->on_sample(s);
   }
 
+  // --- controller in the loop
+
+  // Motor voltages for the bridge outputs: PWM average of the duties at the bus voltage (core::
+  // bridge_voltage_v); a coasting (open) bridge gets each motor's own back-EMF, so that its current decays
+  // to zero through L/R instead of the motor being shorted (sim::VehicleInput has no open-circuit input).
+  VehicleInput bridge_input(const core::BridgeOutput& left, const core::BridgeOutput& right, const VehicleState& v) const {
+    VehicleInput in;
+    const double supply = v.bus_voltage_v > 0 ? v.bus_voltage_v : 0.0;
+    const core::MotorParams& m = sc.vehicle.drivetrain.motor;
+    const double emf_per_wheel_radps = double(m.back_emf_vs_per_rad) * double(m.gear_ratio);
+    for (int i = 0; i < 4; ++i) {
+      const core::BridgeOutput& b = i < 2 ? left : right;
+      in.voltage_v[i] = core::bridge_is_open_circuit(b) ? emf_per_wheel_radps * v.wheel_speed_radps[i]
+                                                        : double(core::bridge_voltage_v(b, static_cast<core::real>(supply)));
+    }
+    return in;
+  }
+
+  void build_frame(const VehicleState& v, const DriveSegment* seg) {
+    BoardFrame& f = frame_;
+    f.t0_s = v.time_s;
+    f.dt_s = sc.step_s;
+    for (int s = 0; s < 2; ++s) {
+      f.encoder_from[s] = enc_prev[s];
+      f.encoder_to[s] = enc_now[s];
+    }
+    const ImuReading& r = imu.reading();
+    for (int k = 0; k < 3; ++k) {
+      f.accel_mps2[k] = r.accel_mps2[k];
+      f.gyro_radps[k] = r.gyro_radps[k];
+    }
+    f.imu_valid = r.gyro_valid && r.accel_valid;
+    f.imu_temperature_c = field.temperature_c;
+    f.temperature_c = temperature.reading().temperature_c;
+    f.temperature_valid = temperature.reading().valid;
+    const bool stick = seg && seg->kind == DriveSegment::Kind::kJoystick;
+    f.adc_mv[0] = board::adc_mv_for_counts(stick ? board::joystick_counts(seg->joystick_throttle) : 512);
+    f.adc_mv[1] = board::adc_mv_for_counts(stick ? board::joystick_counts(seg->joystick_steer) : 512);
+    f.adc_mv[2] = board::volts_to_mv(methane.reading().voltage_v);
+    f.adc_mv[3] = board::volts_to_mv(co.reading().voltage_v);
+    f.geiger_pulses_s.clear();
+    for (double t : geiger_last) f.geiger_pulses_s.push_back(t + sc.step_s);
+    f.bus_voltage_v = v.bus_voltage_v;
+  }
+
+  VehicleInput controller_input(const VehicleState& v0, const DriveSegment* seg, SimObserver* obs) {
+    const double t = v0.time_s;
+    tx_scratch.clear();
+    companion->tick(t, seg, tx_scratch);
+    for (uint8_t b : tx_scratch) downlink.push_back({t, b});
+    setpoint_left = companion->setpoint_radps(0);
+    setpoint_right = companion->setpoint_radps(1);
+    build_frame(v0, seg);
+    ctl->advance(*this);
+    report_controller(t + sc.step_s, obs);
+    return bridge_input(ctl->bridge(0), ctl->bridge(1), v0);
+  }
+
+  // Mode changes and newly latched faults the robot reports, as events.
+  void report_controller(double t, SimObserver* obs) {
+    if (!obs || companion->telemetry_frames() == 0) return;
+    const core::proto::Telemetry& tm = companion->telemetry();
+    static const char* const kModes[4] = {"BOOT", "MANUAL", "AUTO", "HOLD"};
+    if (tm.mode != last_mode) {
+      last_mode = tm.mode;
+      obs->on_event({t, "controller", std::string("mode ") + (tm.mode < 4 ? kModes[tm.mode] : "?")});
+    }
+    const uint16_t fresh = static_cast<uint16_t>(tm.faults_latched & ~last_latched);
+    last_latched = tm.faults_latched;
+    if (fresh) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "controller faults latched 0x%04x (active 0x%04x)", fresh, tm.faults_active);
+      obs->on_event({t, "fault", buf});
+    }
+  }
+
+  void emit_scans(double t, SimObserver* obs) {
+    while (!pending_scans.empty() && pending_scans.front().rec.t_s <= t + 1e-12) {
+      ++sum.scan_points;
+      if (obs) obs->on_scan(pending_scans.front().rec);
+      pending_scans.pop_front();
+    }
+  }
+
+  // RoverBoard
+  const BoardFrame& frame() const override { return frame_; }
+
+  bool step_pulse(double, bool) override {
+    last_index = ctl_stepper.step_pulse();
+    return last_index;
+  }
+
+  RangeReading measure_range(double t_s) override {
+    const VehicleState& v = vehicle.state();
+    const double beam_B = ctl_stepper.beam_yaw_B_rad();
+    const double beam = v.yaw_rad + beam_B;
+    const Vec2 origin(v.x_m + kScannerX_m * v.cos_yaw, v.y_m + kScannerX_m * v.sin_yaw);
+    const double max_m = sc.sensors.scanner.ranger.max_range_m * 1.5;
+    const RayHit hit = sc.obstacles->ray_cast(origin, beam, max_m);
+    const RangeReading r = ctl_ranger.measure(t_s, hit.hit ? hit.distance_m : INFINITY);
+    if (r.valid) {
+      ScanRecord rec{};
+      rec.t_s = t_s + sc.sensors.scanner.ranger.timing_budget_s;
+      rec.beam_yaw_B_rad = beam_B;
+      rec.status = static_cast<int>(r.status);
+      rec.valid = r.status == RangeStatus::kValid;
+      rec.range_m = rec.valid ? r.distance_m : sc.sensors.scanner.ranger.max_range_m;
+      rec.hit_x_m = origin.x() + rec.range_m * std::cos(beam);
+      rec.hit_y_m = origin.y() + rec.range_m * std::sin(beam);
+      rec.index = last_index;
+      pending_scans.push_back({rec});
+    }
+    return r;
+  }
+
+  double range_budget_s() const override { return sc.sensors.scanner.ranger.timing_budget_s; }
+
+  bool take_downlink(double until_s, uint8_t* byte, double* sent_s) override {
+    if (downlink.empty() || downlink.front().first > until_s + 1e-12) return false;
+    *byte = downlink.front().second;
+    *sent_s = downlink.front().first;
+    downlink.pop_front();
+    return true;
+  }
+
+  void uplink(uint8_t byte, double) override { companion->receive(byte); }
+
   void step(SimObserver* obs) {
     const VehicleState& v0 = vehicle.state();
     if (v0.time_s + 1e-12 >= segment_end_s) {
@@ -278,7 +808,16 @@ struct Simulation::Impl {
       start_segment(v0.time_s, obs);
     }
     VehicleInput in;
-    if (hold) {
+    const DriveSegment* seg = segment < sc.drive.size() ? &sc.drive[segment] : nullptr;
+    if (ctl) {
+      in = controller_input(v0, seg, obs);
+    } else if (seg && seg->kind == DriveSegment::Kind::kJoystick) {
+      // The paper's sketch without a controller: joystick → mixed commands → bridge duties, open loop.
+      const core::SideCommands c = core::joystick_mix(board::joystick_counts(seg->joystick_throttle),
+                                                      board::joystick_counts(seg->joystick_steer));
+      in = bridge_input(core::bridge_encode(c.left), core::bridge_encode(c.right), v0);
+      loop.reset();
+    } else if (hold) {
       in.hold = {true, true, true, true};
       loop.reset();
     } else {
@@ -288,6 +827,7 @@ struct Simulation::Impl {
     handle_contacts(obs);
     const VehicleState& v = vehicle.state();
     sense(obs);
+    if (ctl) emit_scans(v.time_s, obs);
 
     ++sum.steps;
     sum.distance_m += std::hypot(v.x_m - prev_x, v.y_m - prev_y);
@@ -328,7 +868,9 @@ struct Simulation::Impl {
   }
 };
 
-Simulation::Simulation(const Scenario& scenario, uint64_t seed) : impl_(std::make_unique<Impl>(scenario, seed)) {}
+Simulation::Simulation(const Scenario& scenario, uint64_t seed) : impl_(std::make_unique<Impl>(scenario, seed, nullptr)) {}
+Simulation::Simulation(const Scenario& scenario, uint64_t seed, RobotController* controller)
+    : impl_(std::make_unique<Impl>(scenario, seed, controller)) {}
 Simulation::~Simulation() = default;
 
 void Simulation::step(SimObserver* observer) { impl_->step(observer); }
@@ -341,6 +883,7 @@ RunSummary Simulation::run(const RunOptions& o, SimObserver* observer) {
   impl_->record(observer);  // the initial state
   for (uint64_t k = 0; k < n; ++k) {
     impl_->step(observer);
+    if (o.on_step) o.on_step();
     if (o.progress && (k + 1) % tick == 0) o.progress(impl_->vehicle.state().time_s, duration);
   }
   impl_->finish();
@@ -350,6 +893,8 @@ RunSummary Simulation::run(const RunOptions& o, SimObserver* observer) {
 
 const Vehicle& Simulation::vehicle() const { return impl_->vehicle; }
 const RunSummary& Simulation::summary() const { return impl_->sum; }
+ScriptedCompanion* Simulation::companion() { return impl_->companion.get(); }
+RobotController* Simulation::controller() { return impl_->ctl; }
 
 RunSummary run_scenario(const Scenario& scenario, const RunOptions& options, SimObserver* observer) {
   Simulation sim(scenario, options.override_seed ? options.seed : scenario.seed);

@@ -4,11 +4,14 @@
 /// → actuate and integrate (vehicle) → contacts with obstacles → sense (every sensor, from the world's
 /// truth) — and hands log records to an observer at the scenario's log rate.
 #include <array>
+#include <deque>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "core/controller.h"
+#include "core/protocol.h"
 #include "sim/scenario.h"
 #include "sim/sensor_vibration.h"
 
@@ -77,14 +80,263 @@ struct RunOptions {
   uint64_t seed = 0;
   /// Called about every 1 % of the run with (sim time, duration) — for a progress bar.
   std::function<void(double, double)> progress;
+  /// Called after every physics step (e.g. to watch a controller-in-the-loop's telemetry).
+  std::function<void()> on_step;
 };
+
+// ---------------------------------------------------------------------------------------------------
+// Controller in the loop: the wiring of the Uno, the companion, and the in-process core::Controller.
+//
+// In a controller-in-the-loop run each physics step [t0, t0 + dt) goes: the companion sends (bytes),
+// the controller runs over the step against the board (its loops read the sensors' pins and buses and
+// the received bytes), the bridge outputs at t0 + dt become motor voltages, the vehicle steps, the
+// sensors sample at t0 + dt. Event streams sampled at t0 (encoder edges, Geiger pulses) are the ones of
+// the previous step replayed over this one: a fixed one-step (1 ms) delay, the same for every controller.
+// ---------------------------------------------------------------------------------------------------
+
+/// Board-level conversions shared by the in-process controller and the simavr bridge, so both see the
+/// same numbers.
+namespace board {
+constexpr uint32_t kAdcRefMv = 5000;  ///< AVCC = AREF of the Uno (mV)
+/// ADC count for an input of mv millivolts: mv·1023/5000, truncated, at most 1023 — the transfer function of
+/// simavr 1.6's ADC, which the HIL firmware sees (the real ATmega328P's is mv·1024/5000, 0.1 % apart).
+uint16_t adc_counts(uint32_t mv);
+/// The smallest millivolt value whose adc_counts() is `counts` (counts ≤ 1023).
+uint32_t adc_mv_for_counts(uint16_t counts);
+/// Stick position −1..1 → the ADC count the paper's joystick gives: round(511.5 + 511.5·x) clipped to
+/// 0..1023 (0 → 512 = centred, 1 → 1023, −1 → 0). NaN gives 512.
+uint16_t joystick_counts(double position);
+/// Analog voltage (V) → millivolts on a pin: rounded, clipped to 0..5000; NaN gives 0.
+uint32_t volts_to_mv(double v);
+/// Time (s) of edge k (1..n) of n encoder edges replayed evenly over the step [t0, t0 + dt):
+/// t0 + dt·(k − ½)/n.
+double edge_time(double t0_s, double dt_s, int64_t n, int64_t k);
+/// The LM75 temperature register for t (°C): floor(2t) (clipped to −110..250, i.e. −55..125 °C) << 7,
+/// MSB = whole degrees; NaN gives 0.
+uint16_t lm75_register(double temperature_c);
+/// What firmware/lm75.h decodes from it (°C, float as on the Uno): (int16)reg / 256.
+float lm75_celsius(uint16_t reg);
+/// The MPU-6050 register for a specific force (m/s²) at ±2 g, and back as firmware/mpu6050.cpp converts it
+/// (float, 9.80665 / 16384 m/s² per LSB).
+int16_t mpu_accel_raw(double accel_mps2);
+float mpu_accel_mps2(int16_t raw);
+/// The register for a rate (rad/s) at ±250 °/s, and back as the firmware converts it (π/180/131 per LSB).
+int16_t mpu_gyro_raw(double rate_radps);
+float mpu_gyro_radps(int16_t raw);
+/// The count the firmware's encoder ISR holds for a quadrature position q (sim::WheelEncoder counts, all
+/// edges of both channels; levels sim::quadrature_levels(q)). firmware/encoders.h decodes x2: it counts
+/// both edges of A only, i.e. floor((q + 1) / 2). x4 = true: every edge, q.
+int64_t decoded_count(int64_t quadrature_count, bool x4 = false);
+/// The core RangeStatus the firmware derives (firmware/vl53l0x.h vl53l0x_range_status): 0 when the sensor
+/// model's status is valid and the range is below the no-target code 8190 mm, else 4.
+uint8_t firmware_range_status(RangeStatus status, uint16_t range_mm);
+}  // namespace board
+
+/// What the Uno's pins and buses present during one physics step [t0_s, t0_s + dt_s).
+struct BoardFrame {
+  double t0_s = 0.0;
+  double dt_s = 0.0;
+  /// Quadrature position of the left (0) and right (1) encoder at t0 − dt and at t0: during the step the
+  /// position moves from `from` to `to` with its edges at board::edge_time(). A side's encoder is the
+  /// mean of its two wheels' sim::WheelEncoder counts (floor), as the host speed loop measures a side.
+  int64_t encoder_from[2] = {0, 0};
+  int64_t encoder_to[2] = {0, 0};
+  /// The IMU's latest sample (body frame): specific force (m/s²), rate (rad/s), die temperature (°C).
+  std::array<double, 3> accel_mps2{{0.0, 0.0, 9.80665}};
+  std::array<double, 3> gyro_radps{{0.0, 0.0, 0.0}};
+  double imu_temperature_c = 25.0;
+  bool imu_valid = false;  ///< false: the IMU does not answer (dropout)
+  double temperature_c = 20.0;  ///< the temperature probe's reading (°C), which the LM75 converts
+  bool temperature_valid = false;
+  /// Pin voltages (mV) of A0 throttle, A1 steer, A2 MQ-4 methane, A3 MQ-7 CO.
+  uint32_t adc_mv[4] = {0, 0, 0, 0};
+  /// Geiger pulse times (s) in [t0, t0 + dt): the previous step's pulses, one step later.
+  std::vector<double> geiger_pulses_s;
+  double bus_voltage_v = 12.0;  ///< the motor supply (V)
+
+  /// The quadrature position of side (0/1) at time t (s): `from` plus the edges with edge_time ≤ t.
+  int64_t encoder_at(int side, double t_s) const;
+};
+
+/// The rover hardware a controller drives during a step, besides the pins of the frame: the scanner
+/// (stepper + VL53L0X) and the serial line to the companion. Implemented by the Simulation.
+class RoverBoard {
+ public:
+  virtual ~RoverBoard() = default;
+  /// The pins and buses of the current step.
+  virtual const BoardFrame& frame() const = 0;
+  /// One STEP pulse at t_s (DIR level dir_cw: HIGH = clockwise). True when the index magnet passes (the
+  /// Hall switch pulls D8 low).
+  virtual bool step_pulse(double t_s, bool dir_cw) = 0;
+  /// One VL53L0X single-shot measurement started at t_s along the beam; completes at t_s + budget.
+  /// result.valid = false: no result ever comes (sensor dropout).
+  virtual RangeReading measure_range(double t_s) = 0;
+  virtual double range_budget_s() const = 0;
+  /// The next byte the companion has put on the line with send time ≤ until_s; false if none.
+  virtual bool take_downlink(double until_s, uint8_t* byte, double* sent_s) = 0;
+  /// A byte from the robot, fully received by the companion at t_s.
+  virtual void uplink(uint8_t byte, double t_s) = 0;
+};
+
+/// The low-level controller in the loop: the in-process core::Controller (CoreLoopController), or the
+/// firmware .elf in simavr (hil::HilController).
+class RobotController {
+ public:
+  virtual ~RobotController() = default;
+  /// Runs the controller over the board's current step [t0, t0 + dt).
+  virtual void advance(RoverBoard& board) = 0;
+  /// The bridge inputs (pin duties) at the end of the step: side 0 = left, 1 = right.
+  virtual core::BridgeOutput bridge(int side) const = 0;
+};
+
+/// The companion computer of a controller-in-the-loop run, scripted by the scenario's [[drive]]. For the
+/// current segment it wants a mode — AUTO for wheel speeds, twist and hold (zero setpoints: the
+/// controller brakes), MANUAL for a joystick segment — and sends, through core's protocol encoder:
+/// SetMode when the robot's telemetry shows another mode (at once on a change, else every
+/// mode_retry_s); SetPidGains (if configured) until it is acknowledged; ScanControl(run) while the
+/// scanner should run and telemetry says it does not; in AUTO
+/// the segment's SetWheelSpeeds or SetTwist at each segment start and every command_period_s (they keep
+/// the link alive); otherwise a Heartbeat every command_period_s. What the robot sends is decoded with
+/// core's HostDecoder.
+class ScriptedCompanion {
+ public:
+  struct Params {
+    double command_period_s = 0.1;  ///< setpoint / heartbeat period (s), > 0 (0.1 = 10 Hz, ≥ the 5 Hz needed)
+    double mode_retry_s = 0.25;     ///< SetMode / ScanControl repeat period while not in effect (s), > 0
+    bool scan = true;               ///< keep the range scan running
+    uint16_t scan_step_period_ms = 20;  ///< ScanControl step period (ms), 1..10000
+    /// Wheel-speed PID gains to send with SetPidGains until acknowledged (V/(rad/s), V/rad, V·s/rad);
+    /// not sent when send_gains is false.
+    bool send_gains = false;
+    double kp = 0.5, ki = 0.1, kd = 0.05;
+  };
+  /// Throws std::invalid_argument for non-positive periods.
+  explicit ScriptedCompanion(const Params& params);
+
+  /// Advances to t_s with the drive segment in force (null = after the script: hold) and appends the
+  /// bytes to send now to `out`.
+  void tick(double t_s, const DriveSegment* segment, std::vector<uint8_t>& out);
+  /// One byte received from the robot.
+  void receive(uint8_t byte);
+
+  /// A dead companion: while silent it sends nothing at all (not even heartbeats).
+  void set_silent(bool silent) { silent_ = silent; }
+  bool silent() const { return silent_; }
+  /// Raw bytes (e.g. line noise) sent before anything else at the next tick.
+  void inject(const std::vector<uint8_t>& bytes);
+
+  /// The last Telemetry received (valid once telemetry_frames() > 0).
+  const core::proto::Telemetry& telemetry() const { return telemetry_; }
+  double telemetry_time_s() const { return telemetry_t_s_; }  ///< when it was received (s)
+  uint64_t telemetry_frames() const { return telemetry_count_; }
+  uint64_t frames_received() const { return frames_; }   ///< all good frames
+  uint64_t acks_refused() const { return acks_refused_; }
+  bool gains_acked() const { return gains_acked_; }  ///< the robot acknowledged SetPidGains
+  uint64_t fault_events() const { return fault_events_; }
+  uint64_t scan_points() const { return scan_points_; }
+  /// Frames the host decoder rejected (truncated, CRC, oversized, unknown type, bad version or length);
+  /// not wrapping. Sequence gaps are not errors and are counted in seq_gaps().
+  uint64_t frame_errors() const { return frame_errors_; }
+  uint64_t seq_gaps() const { return seq_gaps_; }
+  uint64_t bytes_sent() const { return bytes_sent_; }
+  uint64_t bytes_received() const { return bytes_received_; }
+  /// The setpoints (rad/s) the companion is commanding now (0 when it wants MANUAL or hold).
+  double setpoint_radps(int side) const { return side == 0 ? setpoint_[0] : setpoint_[1]; }
+  core::proto::Mode wanted_mode() const { return want_; }
+
+ private:
+  void send(const core::proto::Message& m, std::vector<uint8_t>& out);
+  Params p_;
+  core::proto::HostDecoder decoder_;
+  core::proto::Telemetry telemetry_{};
+  double telemetry_t_s_ = -1;
+  uint64_t telemetry_count_ = 0, frames_ = 0, acks_refused_ = 0, fault_events_ = 0, scan_points_ = 0;
+  uint64_t frame_errors_ = 0, seq_gaps_ = 0, bytes_sent_ = 0, bytes_received_ = 0;
+  uint16_t last_seq_gaps_ = 0;
+  bool silent_ = false;
+  std::vector<uint8_t> inject_;
+  uint8_t seq_ = 0;
+  const DriveSegment* segment_ = nullptr;
+  bool started_ = false;
+  core::proto::Mode want_ = core::proto::Mode::kAuto;
+  double last_mode_request_s_ = -1e300, last_scan_request_s_ = -1e300, last_command_s_ = -1e300;
+  double last_gains_request_s_ = -1e300;
+  bool gains_acked_ = false;
+  double now_s_ = 0;
+  double setpoint_[2] = {0, 0};
+};
+
+/// Settings of the in-process controller.
+struct CoreLoopParams {
+  core::ControllerParams controller;  ///< what the firmware flashes: the defaults
+  double loop_period_s = 0.0025;      ///< one Controller::step per period (s), > 0 (firmware/config.h)
+  double baud = 115200.0;             ///< serial bit rate (bit/s), 10 bits per byte
+  size_t tx_buffer_bytes = 63;        ///< HardwareSerial's availableForWrite() when empty (64-byte ring)
+  bool encoder_x4 = false;            ///< the firmware's encoder decoding (board::decoded_count)
+};
+
+/// core::Controller run in process at the firmware's loop rate with the firmware's board layer mirrored
+/// (firmware/rover.cpp): per loop, in.now_us = the scheduled loop time; encoder counts decoded as the
+/// ISRs do; one ADC channel per loop, round-robin A0..A3; the IMU on even loops (converted from its
+/// 16-bit registers exactly as firmware/mpu6050.cpp does), the LM75 every 250 ms on odd loops (0.5 °C);
+/// Geiger pulses and the index flag since the previous loop; the VL53L0X result in the first loop after it
+/// completes (status as firmware/vl53l0x.h); the received bytes (arriving at the baud rate) fed before
+/// step(); on step_pulse a STEP pulse and a new measurement; take_tx() up to the free room of a
+/// 64-byte TX ring that drains at the baud rate.
+class CoreLoopController : public RobotController {
+ public:
+  /// Throws std::invalid_argument for a non-positive period or baud.
+  explicit CoreLoopController(const CoreLoopParams& params = CoreLoopParams{});
+  void advance(RoverBoard& board) override;
+  core::BridgeOutput bridge(int side) const override;
+  const core::Controller& controller() const { return ctrl_; }
+  uint64_t loops() const { return loops_; }
+  const CoreLoopParams& params() const { return p_; }
+
+ private:
+  void loop_once(RoverBoard& board, double t_s);
+  CoreLoopParams p_;
+  core::Controller ctrl_;
+  core::ControllerInputs in_;
+  double next_loop_s_ = 0;
+  uint64_t loops_ = 0;
+  double byte_s_;
+  // Downlink bytes on the wire: arrival time, byte.
+  std::deque<std::pair<double, uint8_t>> rx_;
+  double rx_line_free_s_ = 0;
+  // Uplink: bytes in the TX ring with the time each finishes on the wire.
+  std::deque<std::pair<double, uint8_t>> tx_;
+  double tx_line_free_s_ = 0;
+  // Board-layer state.
+  std::deque<double> pulses_;  // Geiger falling edges not yet counted (s)
+  uint16_t adc_[4] = {512, 512, 512, 512};
+  uint16_t adc_sample_ = 512;  // the conversion in flight
+  int adc_channel_ = 0;        // its channel
+  double last_temp_read_s_ = 0;
+  bool range_pending_ = false;
+  double range_start_s_ = 0, range_done_s_ = 0;
+  RangeReading range_;
+  bool index_pending_ = false;
+};
+
+/// Mismatches between a scenario and the controller's built-in configuration that make a
+/// controller-in-the-loop run meaningless, one sentence each (empty when consistent). Checked: the
+/// encoder's quadrature edges per wheel turn against ControllerParams::encoder_counts_per_rev after the
+/// firmware's x2 decoding (sensors.encoder.counts_per_rev must be twice it), and the scanner's steps per
+/// revolution against ControllerParams::scan.
+std::vector<std::string> controller_loop_warnings(const Scenario& scenario,
+                                                  const CoreLoopParams& params = CoreLoopParams{});
 
 /// The simulation of one scenario. Owns the vehicle, sensors and controller state.
 class Simulation {
  public:
-  /// Builds everything from the scenario (which must outlive the simulation). Throws
+  /// Builds everything from the scenario (which must outlive the simulation). With scenario.controller.loop
+  /// = kCore the wheels are driven by an in-process CoreLoopController and a ScriptedCompanion. Throws
   /// std::invalid_argument for parameters a model rejects.
   Simulation(const Scenario& scenario, uint64_t seed);
+  /// As above, but the wheels are driven by `controller` (not owned; it must outlive the simulation),
+  /// commanded by a ScriptedCompanion, whatever scenario.controller.loop says.
+  Simulation(const Scenario& scenario, uint64_t seed, RobotController* controller);
   ~Simulation();
 
   /// One physics step of scenario.step_s (the drive holds after its last segment).
@@ -94,6 +346,10 @@ class Simulation {
 
   const Vehicle& vehicle() const;
   const RunSummary& summary() const;
+  /// The companion of a controller-in-the-loop run (null in the scripted mode).
+  ScriptedCompanion* companion();
+  /// The controller in the loop (null in the scripted mode).
+  RobotController* controller();
 
  private:
   struct Impl;

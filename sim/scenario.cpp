@@ -98,6 +98,11 @@ void load_robot(const SchemaReader& r, Scenario& s) {
   s.speed_loop.pid.gains.ki = static_cast<core::real>(r.number(c, "controller", "ki"));
   s.speed_loop.pid.gains.kd = static_cast<core::real>(r.number(c, "controller", "kd"));
   s.speed_loop.mode = r.choice(c, "controller", "mode") == "per_wheel" ? SpeedLoopMode::kPerWheel : SpeedLoopMode::kPerSide;
+  s.controller.loop = r.choice(c, "controller", "type") == "core" ? ControllerLoop::kCore : ControllerLoop::kSpeedLoop;
+  s.controller.loop_period_s = r.number(c, "controller", "loop_period_s");
+  s.controller.command_period_s = r.number(c, "controller", "command_period_s");
+  s.controller.baud = r.number(c, "controller", "baud");
+  s.controller.send_gains = r.boolean(c, "controller", "send_gains");
 }
 
 TerrainShape load_shape(const SchemaReader& r, const toml::table* t, const std::string& tp) {
@@ -385,8 +390,15 @@ void load_drive(const SchemaReader& r, Scenario& s) {
     const bool wheels = r.has(t, "omega_left_radps") || r.has(t, "omega_right_radps");
     const bool twist = r.has(t, "speed_mps") || r.has(t, "yaw_rate_radps");
     const bool hold = r.boolean(t, tp, "hold");
-    if (int(wheels) + int(twist) + int(hold) != 1)
-      r.fail(t, tp, "duration_s", "give exactly one of: omega_left_radps + omega_right_radps, speed_mps + yaw_rate_radps, hold = true");
+    const bool stick = r.has(t, "joystick_throttle") || r.has(t, "joystick_steer");
+    const int kinds = int(wheels) + int(twist) + int(hold);
+    if (stick && kinds > 0)
+      r.fail(t, tp, r.has(t, "joystick_throttle") ? "joystick_throttle" : "joystick_steer",
+             "a joystick (MANUAL) segment takes no wheel speeds, twist or hold");
+    if (!stick && kinds != 1)
+      r.fail(t, tp, "duration_s",
+             std::string("give exactly one of: omega_left_radps + omega_right_radps, speed_mps + yaw_rate_radps, hold = true") +
+                 (kinds == 0 ? ", joystick_throttle + joystick_steer" : ""));
     if (wheels) {
       if (!r.has(t, "omega_left_radps") || !r.has(t, "omega_right_radps"))
         r.fail(t, tp, r.has(t, "omega_left_radps") ? "omega_right_radps" : "omega_left_radps", "required with the other wheel speed");
@@ -399,6 +411,12 @@ void load_drive(const SchemaReader& r, Scenario& s) {
       d.kind = DriveSegment::Kind::kTwist;
       d.speed_mps = r.number(t, tp, "speed_mps");
       d.yaw_rate_radps = r.number(t, tp, "yaw_rate_radps");
+    } else if (stick) {
+      if (!r.has(t, "joystick_throttle") || !r.has(t, "joystick_steer"))
+        r.fail(t, tp, r.has(t, "joystick_throttle") ? "joystick_steer" : "joystick_throttle", "required with the other stick axis");
+      d.kind = DriveSegment::Kind::kJoystick;
+      d.joystick_throttle = r.number(t, tp, "joystick_throttle");
+      d.joystick_steer = r.number(t, tp, "joystick_steer");
     } else {
       d.kind = DriveSegment::Kind::kHold;
     }

@@ -27,12 +27,15 @@ namespace sim {
 
 /// One piece of a scripted drive, held for duration_s.
 struct DriveSegment {
-  enum class Kind { kWheelSpeeds, kTwist, kHold } kind = Kind::kWheelSpeeds;
+  /// kJoystick: the paper's MANUAL drive, the stick held at (joystick_throttle, joystick_steer).
+  enum class Kind { kWheelSpeeds, kTwist, kHold, kJoystick } kind = Kind::kWheelSpeeds;
   double duration_s = 1.0;        ///< how long the segment lasts (s)
   double omega_left_radps = 0.0;  ///< kWheelSpeeds: left side wheel speed (rad/s)
   double omega_right_radps = 0.0; ///< kWheelSpeeds: right side wheel speed (rad/s)
   double speed_mps = 0.0;         ///< kTwist: forward speed (m/s)
   double yaw_rate_radps = 0.0;    ///< kTwist: yaw rate (rad/s)
+  double joystick_throttle = 0.0; ///< kJoystick: throttle stick, −1 (back) … 0 (centre) … 1 (forward) (-)
+  double joystick_steer = 0.0;    ///< kJoystick: steer stick, −1 (left) … 1 (right) (-)
   int line = 0;                   ///< source line (for messages)
 };
 
@@ -49,6 +52,23 @@ struct SensorSuite {
   TemperatureParams temperature;
 };
 
+/// What drives the wheels in a run.
+enum class ControllerLoop {
+  kSpeedLoop,  ///< the host wheel-speed loop follows the [[drive]] setpoints directly (sim/speed_loop.h)
+  kCore,       ///< core::Controller in the loop, commanded over the serial protocol by a scripted companion
+};
+
+/// Settings of a controller-in-the-loop run (in-process core::Controller, or the firmware under simavr).
+struct ControllerLoopSettings {
+  ControllerLoop loop = ControllerLoop::kSpeedLoop;
+  double loop_period_s = 0.0025;     ///< the firmware's main-loop period (s) (firmware/config.h: 400 Hz)
+  double command_period_s = 0.1;     ///< the companion resends setpoints / a heartbeat this often (s)
+  double baud = 115200.0;            ///< serial link bit rate (bit/s), 8N1
+  /// The companion sends the scenario's kp, ki, kd (speed_loop.pid) with SetPidGains at the start; false:
+  /// the controller keeps its own defaults (the paper's §4.4 gains).
+  bool send_gains = false;
+};
+
 /// A loaded scenario. Owns its terrain (ground), obstacles and fields.
 struct Scenario {
   std::string name;
@@ -61,6 +81,7 @@ struct Scenario {
   double start_x_m = 0.0, start_y_m = 0.0, start_yaw_rad = 0.0, start_soc = 1.0;
   VehicleParams vehicle;
   SpeedLoopConfig speed_loop;
+  ControllerLoopSettings controller;  ///< [controller] type and the controller-in-the-loop settings
   std::shared_ptr<const Ground> ground;  ///< Terrain or PlaneGround
   std::shared_ptr<const Terrain> terrain;  ///< the same object when the ground is a heightmap, else null
   std::shared_ptr<Obstacles> obstacles;

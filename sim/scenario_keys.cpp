@@ -83,11 +83,18 @@ std::vector<KeySpec> build() {
       num("battery.internal_resistance_ohm", "ohm", "0.08", 0, 10, "series resistance (bus sags with current)"),
       num("battery.quiescent_current_a", "A", "0.2", 0, 100, "electronics current"),
 
-      table("controller", "host wheel-speed loop of the scripted drive (one PID per side)"),
-      num("controller.kp", "V/(rad/s)", "2", 0, 1e4, "proportional gain"),
-      num("controller.ki", "V/rad", "10", 0, 1e5, "integral gain"),
-      num("controller.kd", "V·s/rad", "0", 0, 1e3, "derivative gain (on measurement)"),
+      table("controller", "what drives the wheels: the host wheel-speed loop, or core::Controller in the loop"),
+      choice("controller.type", "speed_loop", "speed_loop|core",
+             "speed_loop: the host PID follows [[drive]]; core: core::Controller (the firmware's logic) commanded by a scripted companion over the serial protocol"),
+      num("controller.kp", "V/(rad/s)", "2", 0, 1e4, "wheel-speed PID proportional gain (host loop; core/hil with send_gains)"),
+      num("controller.ki", "V/rad", "10", 0, 1e5, "integral gain (same)"),
+      num("controller.kd", "V·s/rad", "0", 0, 1e3, "derivative gain, on measurement (same)"),
       choice("controller.mode", "per_side", "per_side|per_wheel", "one loop per side (as the firmware) or per wheel"),
+      num("controller.loop_period_s", "s", "0.0025", 1e-4, 0.05, "core: the firmware's main-loop period (firmware/config.h)"),
+      num("controller.command_period_s", "s", "0.1", 0.005, 0.2, "core/hil: the companion resends setpoints or a heartbeat this often"),
+      num("controller.baud", "bit/s", "115200", 1200, 2e6, "core/hil: serial link bit rate (8N1)"),
+      flag("controller.send_gains", "false",
+           "core/hil: the companion sends kp, ki, kd with SetPidGains (else the firmware keeps the paper's gains)"),
 
       table("terrain", "ground: a plane, a heightmap image or analytic shapes, with a friction map"),
       choice("terrain.type", "plane", "plane|heightmap|shapes", "how the height is given"),
@@ -257,6 +264,8 @@ std::vector<KeySpec> build() {
       num("drive[].speed_mps", "m/s", "none", -100, 100, "forward speed (with yaw_rate_radps; ideal kinematics)"),
       num("drive[].yaw_rate_radps", "rad/s", "none", -100, 100, "yaw rate"),
       flag("drive[].hold", "false", "stop with brakes on"),
+      num("drive[].joystick_throttle", "-", "none", -1, 1, "MANUAL drive: throttle stick, 1 = full forward (with joystick_steer)"),
+      num("drive[].joystick_steer", "-", "none", -1, 1, "MANUAL drive: steer stick, 1 = full right"),
   };
   return k;
 }

@@ -24,6 +24,7 @@ struct SimArgs {
   std::string out_dir;
   bool json = false;
   bool no_log = false;
+  std::string controller;  // "" = the scenario's [controller] type
 };
 
 // Writes every record to CSV files and one SQLite database (schema: docs/telemetry.md).
@@ -90,7 +91,9 @@ class LogObserver final : public sim::SimObserver {
   int run_table_ = 0, samples_ = 0, scan_ = 0, events_ = 0;
 };
 
-nlohmann::json summary_json(const sim::RunSummary& s) {
+}  // namespace
+
+nlohmann::json sim_summary_json(const sim::RunSummary& s) {
   nlohmann::json j;
   j["sim_time_s"] = s.sim_time_s;
   j["wall_s"] = s.wall_s;
@@ -117,8 +120,6 @@ nlohmann::json summary_json(const sim::RunSummary& s) {
   return j;
 }
 
-}  // namespace
-
 void register_sim(CLI::App& app, int* exit_code) {
   auto a = std::make_shared<SimArgs>();
   auto* cmd = app.add_subcommand("sim", "Run a scenario's scripted drive in the vehicle simulator");
@@ -129,6 +130,10 @@ void register_sim(CLI::App& app, int* exit_code) {
   cmd->add_option("--out", a->out_dir, "Log folder (default out/sim/<scenario name>)");
   cmd->add_flag("--no-log", a->no_log, "Write no log files");
   cmd->add_flag("--json", a->json, "Print the summary as JSON");
+  cmd->add_option("--controller", a->controller,
+                  "What drives the wheels: speed_loop (the host PID follows [[drive]]) or core (core::Controller in "
+                  "process, commanded over the serial protocol); default: the scenario's controller.type")
+      ->check(CLI::IsMember({"speed_loop", "core"}));
   cmd->callback([a, exit_code] {
     sim::Scenario sc;
     try {
@@ -138,7 +143,12 @@ void register_sim(CLI::App& app, int* exit_code) {
       *exit_code = kExitBadInput;
       return;
     }
+    if (a->controller == "core") sc.controller.loop = sim::ControllerLoop::kCore;
+    if (a->controller == "speed_loop") sc.controller.loop = sim::ControllerLoop::kSpeedLoop;
     const uint64_t seed = a->seed >= 0 ? static_cast<uint64_t>(a->seed) : sc.seed;
+    std::vector<std::string> warnings;
+    if (sc.controller.loop == sim::ControllerLoop::kCore) warnings = sim::controller_loop_warnings(sc);
+    for (const std::string& w : warnings) std::cerr << "georover sim: warning: " << w << "\n";
     sim::RunOptions opt;
     opt.duration_s = a->duration_s;
     opt.override_seed = true;
@@ -155,8 +165,10 @@ void register_sim(CLI::App& app, int* exit_code) {
     if (!a->no_log) log = std::make_unique<LogObserver>(dir, sc, seed);
     const sim::RunSummary s = sim::run_scenario(sc, opt, log.get());
     if (tty) std::fprintf(stderr, "\n");
-    nlohmann::json j = summary_json(s);
+    nlohmann::json j = sim_summary_json(s);
     j["scenario"] = sc.name;
+    j["controller"] = sc.controller.loop == sim::ControllerLoop::kCore ? "core" : "speed_loop";
+    if (!warnings.empty()) j["warnings"] = warnings;
     j["seed"] = seed;
     if (log) {
       log->finish(j.dump());

@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
   georover_cli::register_tune(app, &exit_code);
   georover_cli::register_sim(app, &exit_code);
   georover_cli::register_scenario(app, &exit_code);
+#ifdef GEOROVER_HAVE_HIL
+  georover_cli::register_hil(app, &exit_code);
+#endif
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) known |= sub->get_name() == argv[1];

@@ -1,0 +1,151 @@
+// georover hil — run a scenario with the real firmware .elf inside simavr in the loop (docs/hil.md).
+#include <unistd.h>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/georover/commands.h"
+#include "hil/hil_controller.h"
+#include "sim/runner.h"
+#include "sim/scenario.h"
+
+namespace georover_cli {
+namespace {
+
+struct HilArgs {
+  std::string scenario;
+  std::string firmware;
+  double duration_s = -1;
+  int64_t seed = -1;
+  bool json = false;
+  bool profile = false;
+};
+
+std::string default_firmware() {
+#ifdef GEOROVER_DEFAULT_FIRMWARE
+  return GEOROVER_DEFAULT_FIRMWARE;
+#else
+  return "";
+#endif
+}
+
+}  // namespace
+
+void register_hil(CLI::App& app, int* exit_code) {
+  auto a = std::make_shared<HilArgs>();
+  auto* cmd = app.add_subcommand("hil", "Run a scenario with the firmware .elf in simavr in the loop (hardware in the loop)");
+  cmd->add_option("scenario", a->scenario, "Scenario file, or the name of an embedded one")->required();
+  const std::string def = default_firmware();
+  cmd->add_option("--firmware", a->firmware,
+                  "Firmware .elf" + (def.empty() ? std::string(" (required: this build has no firmware target)")
+                                                 : std::string("; default: ") + def));
+  cmd->add_option("--duration", a->duration_s, "Simulated time (s); default: the scenario's")->check(CLI::Range(0.001, 86400.0));
+  cmd->add_option("--seed", a->seed, "Seed of the sensor noise; default: the scenario's")->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--json", a->json, "Print the summary as JSON");
+  cmd->add_flag("--profile", a->profile,
+                "Sample the firmware's program counter (every 97 cycles) and report where its cycles go");
+  cmd->callback([a, exit_code] {
+    sim::Scenario sc;
+    try {
+      sc = sim::load_scenario(a->scenario);
+    } catch (const sim::ScenarioError& e) {
+      std::cerr << "georover hil: " << e.what() << "\n";
+      *exit_code = kExitBadInput;
+      return;
+    }
+    hil::HilParams hp;
+    hp.firmware = a->firmware.empty() ? default_firmware() : a->firmware;
+    if (a->profile) hp.profile_interval_cycles = 97;
+    if (hp.firmware.empty()) {
+      std::cerr << "georover hil: no firmware given (--firmware PATH) and this build has no firmware target\n";
+      *exit_code = kExitBadInput;
+      return;
+    }
+    try {
+      hil::Avr probe(hp.firmware);  // a bad file fails here, before anything is printed
+    } catch (const hil::FirmwareError& e) {
+      std::cerr << "georover hil: " << e.what() << "\n";
+      *exit_code = kExitBadInput;
+      return;
+    }
+    const std::vector<std::string> warnings = sim::controller_loop_warnings(sc);
+    for (const std::string& w : warnings) std::cerr << "georover hil: warning: " << w << "\n";
+    sim::RunOptions opt;
+    opt.duration_s = a->duration_s;
+    opt.override_seed = true;
+    opt.seed = a->seed >= 0 ? static_cast<uint64_t>(a->seed) : sc.seed;
+    const bool tty = isatty(STDERR_FILENO) && !a->json;
+    if (tty)
+      opt.progress = [](double t, double total) {
+        const int filled = static_cast<int>(40.0 * t / total);
+        std::fprintf(stderr, "\r  [%-40.*s] %5.1f / %.1f s", filled, "########################################", t, total);
+        std::fflush(stderr);
+      };
+    hil::HilRunSummary r;
+    try {
+      r = hil::run_hil(sc, hp, opt);
+    } catch (const hil::FirmwareError& e) {
+      if (tty) std::fprintf(stderr, "\n");
+      std::cerr << "georover hil: " << e.what() << "\n";
+      *exit_code = kExitBadInput;
+      return;
+    }
+    if (tty) std::fprintf(stderr, "\n");
+    const sim::RunSummary& s = r.run;
+    nlohmann::json j = sim_summary_json(s);
+    j["scenario"] = sc.name;
+    j["seed"] = opt.seed;
+    j["controller"] = "hil";
+    j["firmware"] = hp.firmware;
+    j["real_time_factor"] = r.real_time_factor;
+    j["firmware_cycles_per_loop"] = r.firmware_cycles_per_loop;
+    j["firmware_loop_exec_us_max"] = r.loop_exec_us_max;
+    if (a->profile) {
+      j["firmware_busy_cycles_per_loop"] = r.busy_cycles_per_loop;
+      j["firmware_wait_share"] = r.profile.wait_share;
+      nlohmann::json fns = nlohmann::json::array();
+      for (size_t i = 0; i < r.profile.functions.size() && i < 20; ++i)
+        fns.push_back({{"function", r.profile.functions[i].first}, {"share", r.profile.functions[i].second}});
+      j["firmware_profile"] = fns;
+    }
+    j["frame_errors"] = r.frame_errors;
+    j["telemetry_frames"] = r.telemetry_frames;
+    j["robot_rx_errors"] = r.robot_rx_errors;
+    j["watchdog_kicks"] = r.stats.wdr_kicks;
+    j["firmware_resets"] = r.stats.resets;
+    j["firmware_halted"] = r.stats.halted;
+    if (!warnings.empty()) j["warnings"] = warnings;
+    if (a->json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::printf("scenario %s (%s), seed %llu, firmware %s\n", sc.name.c_str(), sc.source.c_str(),
+                  static_cast<unsigned long long>(opt.seed), hp.firmware.c_str());
+      std::printf("  simulated %.2f s in %.3f s wall (%.2fx real time, %llu steps)\n", s.sim_time_s, s.wall_s,
+                  r.real_time_factor, static_cast<unsigned long long>(s.steps));
+      std::printf("  firmware        %.0f cycles per main loop (between watchdog kicks); longest loop body %.0f us\n",
+                  r.firmware_cycles_per_loop, r.loop_exec_us_max);
+      if (a->profile) {
+        std::printf("  profile         busy %.0f cycles per loop (%.1f %% of the time outside the wait for the next slot); "
+                    "%llu samples\n",
+                    r.busy_cycles_per_loop, 100.0 * (1.0 - r.profile.wait_share), static_cast<unsigned long long>(r.profile.samples));
+        for (size_t i = 0; i < r.profile.functions.size() && i < 12; ++i)
+          std::printf("    %5.1f %%  %s\n", 100.0 * r.profile.functions[i].second, r.profile.functions[i].first.c_str());
+      }
+      std::printf("  serial          %llu telemetry frames, %llu frame errors at the host, %llu at the robot\n",
+                  static_cast<unsigned long long>(r.telemetry_frames), static_cast<unsigned long long>(r.frame_errors),
+                  static_cast<unsigned long long>(r.robot_rx_errors));
+      std::printf("  final pose      x %.3f m, y %.3f m, yaw %.3f rad; distance %.2f m\n", s.final_x_m, s.final_y_m,
+                  s.final_yaw_rad, s.distance_m);
+      std::printf("  stability       max tilt %.1f deg, %s\n", s.max_tilt_deg, s.tipped_over ? "TIPPED OVER" : "upright");
+      std::printf("  sensors         %llu Geiger pulses, %llu scan points\n", static_cast<unsigned long long>(s.geiger_pulses),
+                  static_cast<unsigned long long>(s.scan_points));
+      if (r.stats.resets || r.stats.halted)
+        std::printf("  WARNING         firmware resets %u%s\n", r.stats.resets, r.stats.halted ? ", halted" : "");
+    }
+    *exit_code = r.stats.halted ? kExitFailure : kExitOk;
+  });
+}
+
+}  // namespace georover_cli

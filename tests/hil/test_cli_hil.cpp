@@ -1,0 +1,83 @@
+// Tests of `georover hil` and `georover sim --controller core` as a user runs them (the CLI binary).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "tests/hil/testfw.h"
+
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string out;
+};
+
+CliRun run(const std::string& args, bool with_stderr = false) {
+  const std::string cmd = std::string(GEOROVER_CLI) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
+  FILE* p = popen(cmd.c_str(), "r");
+  CliRun r{-1, {}};
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+#define REQUIRE_CLI()                                                                   \
+  if (!std::filesystem::exists(GEOROVER_CLI)) GTEST_SKIP() << "georover not built: " << GEOROVER_CLI
+
+// Tests that a missing or invalid firmware file is one line on stderr and exit code 2.
+TEST(CliHil, BadFirmwareIsOneLineAndExit2) {
+  REQUIRE_CLI();
+  const CliRun missing = run("hil flat_circle --duration 0.1 --firmware /nonexistent/fw.elf", true);
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.out.find("no such file"), std::string::npos) << missing.out;
+  EXPECT_EQ(std::count(missing.out.begin(), missing.out.end(), '\n'), 1) << missing.out;
+  const CliRun text = run("hil flat_circle --duration 0.1 --firmware " + std::string(GEOROVER_SOURCE_DIR) + "/README.md", true);
+  EXPECT_EQ(text.exit_code, 2);
+  EXPECT_NE(text.out.find("not an ELF"), std::string::npos) << text.out;
+  EXPECT_EQ(std::count(text.out.begin(), text.out.end(), '\n'), 1) << text.out;
+}
+
+// Tests that `georover hil --json` has the keys of `georover sim --json` plus the HIL measurements.
+TEST(CliHil, JsonHasTheSimKeysAndTheHilMeasurements) {
+  REQUIRE_CLI();
+  HIL_REQUIRE_FIRMWARE(fw);
+  const CliRun sim_run = run("sim flat_circle --duration 0.5 --no-log --json");
+  ASSERT_EQ(sim_run.exit_code, 0);
+  const CliRun r = run("hil flat_circle --duration 0.5 --json --firmware " + fw);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const nlohmann::json s = nlohmann::json::parse(sim_run.out);
+  const nlohmann::json h = nlohmann::json::parse(r.out);
+  for (auto it = s.begin(); it != s.end(); ++it) {
+    if (it.key() == "files") continue;  // --no-log
+    EXPECT_TRUE(h.contains(it.key())) << it.key();
+  }
+  for (const char* k : {"real_time_factor", "firmware_cycles_per_loop", "frame_errors"}) EXPECT_TRUE(h.contains(k)) << k;
+  EXPECT_GT(h["real_time_factor"].get<double>(), 0.0);
+  EXPECT_NEAR(h["firmware_cycles_per_loop"].get<double>(), 40000.0, 400.0);  // the 400 Hz loop at 16 MHz
+  EXPECT_EQ(h["frame_errors"].get<int>(), 0);
+  EXPECT_NEAR(h["sim_time_s"].get<double>(), 0.5, 1e-9);
+}
+
+// Tests `georover sim --controller core`: runs, reports the controller, rejects an unknown controller.
+TEST(CliHil, SimWithTheCoreController) {
+  REQUIRE_CLI();
+  const CliRun r = run("sim flat_circle --duration 1 --no-log --json --controller core");
+  ASSERT_EQ(r.exit_code, 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["controller"], "core");
+  EXPECT_GT(j["distance_m"].get<double>(), 0.1);
+  EXPECT_EQ(run("sim flat_circle --duration 1 --no-log --controller firmware").exit_code, 2);
+  EXPECT_EQ(run("hil --help").exit_code, 0);
+}
+
+}  // namespace

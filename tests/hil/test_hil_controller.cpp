@@ -1,0 +1,276 @@
+// CI tests of issue 4 §5: the georover firmware .elf in simavr, in lock-step with the vehicle simulator
+// (hil::HilController). Each run is a few simulated seconds (~0.2 s of wall time per simulated second).
+// They skip — loudly — only when the firmware has not been built; CI builds it.
+#include "hil/hil_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "core/controller.h"
+#include "sim/scenario.h"
+#include "tests/hil/testfw.h"
+
+namespace {
+
+using hil_test::Track;
+
+// Flat ground; the encoder and gains settings every test here shares.
+//  - counts_per_rev = 720: firmware/encoders.h decodes x2 (both edges of channel A only), so 720
+//    quadrature edges per wheel turn give the 360 counts per turn core::ControllerParams assumes.
+//  - send_gains: the companion sends the scenario's kp = 2, ki = 10 (sim/speed_loop.h's tuning for this
+//    drivetrain) with SetPidGains; with the paper's §4.4 gains the wheel speeds take ~40 s to settle.
+std::string base_toml(const std::string& name, double lateral_ratio = 1.0, const std::string& terrain = "") {
+  return "[scenario]\nname = \"" + name + "\"\nduration_s = 10\nseed = 7\nlog_rate_hz = 50\n" +
+         (terrain.empty() ? std::string("[terrain]\ntype = \"plane\"\nfriction_coeff = 0.8\n") : terrain) +
+         "[friction]\nlateral_ratio = " + std::to_string(lateral_ratio) + "\n" +
+         "[sensors.encoder]\ncounts_per_rev = 720\n[sensors.scanner]\nenabled = false\n" +
+         "[controller]\nsend_gains = true\n";
+}
+
+struct HilRig {
+  sim::Scenario sc;
+  hil::HilParams hp;
+  std::unique_ptr<hil::HilController> ctl;
+  std::unique_ptr<sim::Simulation> sim;
+  Track track;
+
+  HilRig(const std::string& fw, const std::string& toml) : sc(sim::load_scenario_text(toml, "hil_test.toml")) {
+    hp.firmware = fw;
+    ctl = std::make_unique<hil::HilController>(hp, sc);
+    sim = std::make_unique<sim::Simulation>(sc, sc.seed, ctl.get());
+  }
+  double t() const { return sim->vehicle().state().time_s; }
+  /// Steps until simulated time t_end (s).
+  void run_to(double t_end) {
+    while (t() < t_end - 1e-9) sim->step(&track);
+  }
+  const core::proto::Telemetry& telemetry() { return sim->companion()->telemetry(); }
+};
+
+// Tests that AUTO with ωL = 10, ωR = 12 rad/s drives the paper's 1.32 m circle (R = C/2·(ωR+ωL)/(ωR−ωL),
+// C = 0.24 m) within 5 % where lateral wheel scrub is small. The kinematic radius holds only without
+// scrub: lateral_ratio 0.1 (lateral friction μ_y = 0.08) still carries the centripetal force
+// v²/R = 0.52 m/s² but hardly resists the yaw; at 0.05 the robot slides outward (μ_y g = 0.39 m/s² <
+// 0.52), so the path is no circle at all.
+TEST(HilFirmware, AutoCircleMatchesKinematicRadiusWithoutScrub) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  HilRig rig(fw, base_toml("circle_low_scrub", 0.1) + "[[drive]]\nduration_s = 10\nomega_left_radps = 10\nomega_right_radps = 12\n");
+  rig.run_to(8.0);
+  const auto c = hil_test::fit_circle(rig.track.poses, 3.0, 8.0);
+  const double expected = 0.24 / 2 * (12.0 + 10.0) / (12.0 - 10.0);
+  EXPECT_NEAR(c[2], expected, 0.05 * expected) << "centre " << c[0] << ", " << c[1];
+  EXPECT_EQ(rig.sim->companion()->frame_errors(), 0u);
+  EXPECT_EQ(rig.ctl->stats().resets, 0u);
+}
+
+// Tests that on isotropic ground the same firmware's circle is the skid-steer one: within 5 % of the radius
+// the host wheel-speed loop gives on the same ground (an independent controller; ≈ 2.16 m, far from 1.32).
+TEST(HilFirmware, AutoCircleOnIsotropicGroundMatchesTheSkidSteerRadius) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  const std::string drive = "[[drive]]\nduration_s = 10\nomega_left_radps = 10\nomega_right_radps = 12\n";
+  HilRig rig(fw, base_toml("circle_isotropic", 1.0) + drive);
+  rig.run_to(8.0);
+  const double r_hil = hil_test::fit_circle(rig.track.poses, 3.0, 8.0)[2];
+  // Reference: the scripted mode (sim::SpeedLoop, per side) on the same scenario.
+  sim::Scenario ref = sim::load_scenario_text(base_toml("circle_isotropic_ref", 1.0) + drive, "ref.toml");
+  Track tr;
+  sim::RunOptions o;
+  o.duration_s = 8.0;
+  sim::run_scenario(ref, o, &tr);
+  const double r_ref = hil_test::fit_circle(tr.poses, 3.0, 8.0)[2];
+  EXPECT_GT(r_ref, 1.5 * 1.32);  // the skid-steer circle is much wider than the kinematic one
+  EXPECT_NEAR(r_hil, r_ref, 0.05 * r_ref);
+}
+
+// Tests MANUAL: the stick centred arms the joystick, pushed forward the robot drives straight ahead,
+// centred again it stops.
+TEST(HilFirmware, ManualJoystickForwardDrivesCentredStops) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  HilRig rig(fw, base_toml("manual") +
+                     "[[drive]]\nduration_s = 0.5\njoystick_throttle = 0\njoystick_steer = 0\n"
+                     "[[drive]]\nduration_s = 2\njoystick_throttle = 1\njoystick_steer = 0\n"
+                     "[[drive]]\nduration_s = 6.5\njoystick_throttle = 0\njoystick_steer = 0\n");
+  rig.run_to(0.5);
+  EXPECT_EQ(rig.telemetry().mode, static_cast<uint8_t>(core::proto::Mode::kManual));
+  EXPECT_TRUE(rig.telemetry().status & core::kStatusManualArmed);
+  EXPECT_LT(std::abs(rig.track.at(0.5).x), 0.01);
+  rig.run_to(2.5);
+  const Track::Pose moving = rig.track.at(2.5);
+  EXPECT_GT(moving.x, 0.8);                 // full stick: ~0.9 m/s after the slew
+  EXPECT_LT(std::abs(moving.y), 0.05 * moving.x);
+  EXPECT_GT(moving.vx, 0.5);
+  EXPECT_GT(rig.telemetry().duty[0], 200);  // open-loop duty from the stick
+  // Centred: the paper's "Stop" is coast (both inputs LOW), after the 0.25 s slew; the robot rolls out
+  // against rolling resistance (0.02 g: ~4.5 s from 0.9 m/s).
+  rig.run_to(3.0);
+  EXPECT_EQ(rig.telemetry().duty[0], 0);
+  EXPECT_EQ(rig.telemetry().duty[1], 0);
+  EXPECT_EQ(rig.ctl->bridge(0).mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(rig.ctl->bridge(1).mode, core::BridgeMode::kCoast);
+  EXPECT_LT(rig.track.at(3.0).vx, moving.vx);
+  rig.run_to(9.0);
+  EXPECT_LT(std::abs(rig.track.at(9.0).vx), 0.02);
+}
+
+// Tests the link failsafe: when the companion stops sending, the firmware holds (both bridges brake) within
+// 0.6 s — its 500 ms timeout after the last command, which went out at most one command period (0.1 s)
+// before the silence — and the robot then stands. Standing still within 0.6 s is not possible: dynamic
+// braking through the motor resistance decays the speed with a time constant of ~0.1 s, so from 0.6 m/s
+// it takes ~0.3 s more to fall below 2 cm/s.
+TEST(HilFirmware, SilentCompanionStopsTheRobotWithin600ms) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  HilRig rig(fw, base_toml("silence") + "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n");
+  rig.run_to(2.0);
+  ASSERT_GT(rig.track.at(2.0).vx, 0.4);
+  rig.sim->companion()->set_silent(true);
+  const double t_silent = rig.t();
+  double t_brake = -1;
+  while (rig.t() < t_silent + 1.0) {
+    rig.sim->step(&rig.track);
+    if (t_brake < 0 && rig.ctl->bridge(0).mode == core::BridgeMode::kBrake && rig.ctl->bridge(1).mode == core::BridgeMode::kBrake)
+      t_brake = rig.t();
+  }
+  ASSERT_GT(t_brake, 0) << "never braked";
+  EXPECT_GT(t_brake - t_silent, 0.35) << "braked before the timeout";
+  EXPECT_LE(t_brake - t_silent, 0.6);
+  EXPECT_LT(std::abs(rig.track.at(t_silent + 0.6).vx), 0.2);
+  EXPECT_LT(std::abs(rig.track.at(t_brake + 0.4).vx), 0.02);
+  EXPECT_EQ(rig.telemetry().mode, static_cast<uint8_t>(core::proto::Mode::kHold));
+  EXPECT_TRUE(rig.telemetry().faults_latched & core::kFaultCommandTimeout);
+  std::printf("silent at %.3f s: brake after %.3f s, speed %.3f m/s 0.6 s after the silence\n", t_silent, t_brake - t_silent,
+              rig.track.at(t_silent + 0.6).vx);
+}
+
+// Tests robustness to line noise: 10,000 random bytes on the UART; the firmware keeps running (telemetry
+// continues, no reset), its decoder error counter rises, and valid commands after the noise work again.
+TEST(HilFirmware, RandomBytesDoNotStopTheFirmware) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  HilRig rig(fw, base_toml("noise") + "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n");
+  rig.run_to(1.0);
+  const uint32_t errors_before = hil::decoder_errors(rig.telemetry().rx);
+  const uint64_t frames_before = rig.sim->companion()->telemetry_frames();
+  std::mt19937 gen(42);
+  std::vector<uint8_t> noise(10000);
+  for (uint8_t& b : noise) b = static_cast<uint8_t>(gen());
+  rig.sim->companion()->inject(noise);
+  rig.run_to(2.0);  // the noise occupies the line for ~0.94 s (93.5 µs per byte)
+  // Telemetry kept coming during the noise: 20 Hz → ~20 frames in this second.
+  EXPECT_GE(rig.sim->companion()->telemetry_frames() - frames_before, 15u);
+  rig.run_to(4.0);
+  const core::proto::Telemetry& t = rig.telemetry();
+  EXPECT_GT(hil::decoder_errors(t.rx), errors_before + 30) << "the robot's decoder saw the garbage";
+  EXPECT_EQ(rig.ctl->stats().resets, 0u);
+  EXPECT_FALSE(rig.ctl->stats().halted);
+  // Commands after the noise: back in AUTO at the commanded speed.
+  EXPECT_EQ(t.mode, static_cast<uint8_t>(core::proto::Mode::kAuto));
+  EXPECT_NEAR(t.wheel_speed_crad_s[0] / 100.0, 8.0, 0.5);
+  EXPECT_NEAR(t.wheel_speed_crad_s[1] / 100.0, 8.0, 0.5);
+  EXPECT_GT(rig.sim->vehicle().state().vx_mps, 0.4);
+}
+
+// Tests the tilt failsafe: driving onto a 33° ramp (tilt limit 30°) the firmware switches to HOLD with the
+// tilt fault latched, both bridges off (brake or coast), and refuses AUTO afterwards. The fault is a
+// condition only while the accelerometer shows > 25° (30° − hysteresis): braking on the slope changes the
+// specific force at once, so a 50 ms telemetry frame rarely catches it active; latched is the flag.
+TEST(HilFirmware, TiltBeyondTheLimitStopsTheMotors) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  // Flat to x = 0.5 m, then 1.3 m up over 2 m (33°), then flat again; μ = 1 so that it can climb.
+  const std::string t = base_toml("tilt", 1.0,
+                                  "[terrain]\ntype = \"shapes\"\nfriction_coeff = 1.0\norigin_x_m = -2\norigin_y_m = -3\n"
+                                  "cell_m = 0.05\nrows = 121\ncols = 141\n"
+                                  "[[terrain.shape]]\nkind = \"ramp\"\nx_m = 0.5\ny_m = 0\nyaw_rad = 0\nlength_m = 2\n"
+                                  "width_m = 6\nrise_m = 1.3\nplateau_length_m = 2\n") +
+                        "[[drive]]\nduration_s = 10\nomega_left_radps = 6\nomega_right_radps = 6\n";
+  HilRig rig(fw, t);
+  double t_tilt = -1;
+  uint16_t tilt_at_trip = 0;
+  core::BridgeMode modes_at_trip[2] = {core::BridgeMode::kForward, core::BridgeMode::kForward};
+  double max_pitch = 0;
+  while (rig.t() < 5.0) {
+    rig.sim->step(&rig.track);
+    max_pitch = std::fmax(max_pitch, -sim::pitch_rad(rig.sim->vehicle().state()));
+    if (t_tilt < 0 && rig.sim->companion()->telemetry_frames() > 0 && (rig.telemetry().faults_latched & core::kFaultTilt)) {
+      t_tilt = rig.t();
+      tilt_at_trip = rig.telemetry().tilt_mrad;
+      modes_at_trip[0] = rig.ctl->bridge(0).mode;
+      modes_at_trip[1] = rig.ctl->bridge(1).mode;
+      EXPECT_EQ(rig.telemetry().mode, static_cast<uint8_t>(core::proto::Mode::kHold));
+    }
+  }
+  EXPECT_GT(max_pitch, 0.5236) << "the robot never got beyond 30 degrees";
+  ASSERT_GT(t_tilt, 0.5) << "no tilt fault (or one at the start, on flat ground)";
+  for (int s = 0; s < 2; ++s)
+    EXPECT_TRUE(modes_at_trip[s] == core::BridgeMode::kBrake || modes_at_trip[s] == core::BridgeMode::kCoast) << "side " << s;
+  // The fault stays latched and blocks AUTO: the robot, braked, slides back down the ramp, and the
+  // companion's SetMode(AUTO) requests are refused.
+  const core::proto::Telemetry& tm = rig.telemetry();
+  EXPECT_EQ(tm.mode, static_cast<uint8_t>(core::proto::Mode::kHold));
+  EXPECT_TRUE(tm.faults_latched & core::kFaultTilt);
+  EXPECT_GT(rig.sim->companion()->acks_refused(), 0u);
+  EXPECT_GT(rig.sim->companion()->fault_events(), 1u);
+  EXPECT_FALSE(rig.sim->summary().tipped_over);
+  std::printf("tilt fault at %.3f s (telemetry tilt then %u mrad), max pitch %.3f rad\n", t_tilt, tilt_at_trip, max_pitch);
+}
+
+// Tests that the in-process controller (georover sim --controller core) and the firmware in simavr drive
+// the same trajectory: straight, circle, twist, hold. Tolerance 2 % of the path length in position and
+// 0.03 rad in heading. Both run the same core::Controller code with the same inputs; what differs is
+// timing — the firmware's first loop starts after its set-up (2.65 ms after reset, vs t = 0), so its 5 ms
+// control ticks fall at other instants, and its outputs take effect at the next 1 ms lock-step boundary;
+// the AVR's float library (sinf, atan2f in the odometry) also differs from glibc in the last bits. A
+// 2.5 ms shift of the control timing at 0.8 m/s is 2 mm per speed change; we allow 2 % of the path.
+TEST(HilFirmware, InProcessAndHilTrajectoriesAgree) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  const std::string toml = base_toml("compare") +
+                           "[[drive]]\nduration_s = 2\nomega_left_radps = 10\nomega_right_radps = 10\n"
+                           "[[drive]]\nduration_s = 2\nomega_left_radps = 10\nomega_right_radps = 12\n"
+                           "[[drive]]\nduration_s = 2\nspeed_mps = 0.4\nyaw_rate_radps = -0.8\n"
+                           "[[drive]]\nduration_s = 1\nhold = true\n";
+  HilRig rig(fw, toml);
+  rig.run_to(7.0);
+  sim::Scenario sc = sim::load_scenario_text(toml, "compare.toml");
+  sc.controller.loop = sim::ControllerLoop::kCore;
+  sim::Simulation in_process(sc, sc.seed);
+  Track tr;
+  while (in_process.vehicle().state().time_s < 7.0 - 1e-9) in_process.step(&tr);
+  ASSERT_EQ(tr.poses.size(), rig.track.poses.size());
+  double path = 0, max_err = 0, max_yaw_err = 0;
+  for (size_t i = 0; i < tr.poses.size(); ++i) {
+    if (i > 0) path += std::hypot(tr.poses[i].x - tr.poses[i - 1].x, tr.poses[i].y - tr.poses[i - 1].y);
+    max_err = std::fmax(max_err, std::hypot(tr.poses[i].x - rig.track.poses[i].x, tr.poses[i].y - rig.track.poses[i].y));
+    max_yaw_err = std::fmax(max_yaw_err, std::abs(tr.poses[i].yaw - rig.track.poses[i].yaw));
+  }
+  ASSERT_GT(path, 3.0);
+  EXPECT_LT(max_err, 0.02 * path) << "path " << path << " m";
+  EXPECT_LT(max_yaw_err, 0.03);
+  std::printf("in-process vs HIL over %.2f m: max position difference %.4f m, heading %.4f rad\n", path, max_err, max_yaw_err);
+}
+
+// Tests the program-counter profile: it attributes the firmware's time to its functions, finds the main
+// loop's wait for the next 2.5 ms slot, and the busy part is a plausible share of the loop.
+TEST(HilFirmware, ProfileFindsTheMainLoopWait) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  sim::Scenario sc = sim::load_scenario_text(base_toml("profile") + "[[drive]]\nduration_s = 1\nomega_left_radps = 8\nomega_right_radps = 8\n",
+                                             "profile.toml");
+  hil::HilParams hp;
+  hp.firmware = fw;
+  hp.profile_interval_cycles = 97;
+  sim::RunOptions o;
+  o.duration_s = 1.0;
+  const hil::HilRunSummary r = hil::run_hil(sc, hp, o);
+  EXPECT_NEAR(r.profile.samples, 16e6 / 97, 0.01 * 16e6 / 97);  // each sample may land up to one instruction late
+  double total = 0;
+  for (const auto& f : r.profile.functions) total += f.second;
+  EXPECT_NEAR(total, 1.0, 1e-9);
+  ASSERT_FALSE(r.profile.functions.empty());
+  EXPECT_TRUE(r.profile.functions[0].first == "main" || r.profile.functions[0].first == "micros");
+  EXPECT_GT(r.profile.wait_share, 0.1);
+  EXPECT_LT(r.profile.wait_share, 0.9);
+  EXPECT_NEAR(r.busy_cycles_per_loop, (1 - r.profile.wait_share) * r.firmware_cycles_per_loop, 1e-6);
+  EXPECT_NEAR(r.firmware_cycles_per_loop, 40000.0, 50.0);  // the 400 Hz fixed-rate loop at 16 MHz
+}
+
+}  // namespace

@@ -1,0 +1,333 @@
+// Tests of the controller-in-the-loop pieces of sim/runner (shared by `georover sim --controller core` and
+// the HIL bridge): the board conversions, the scripted companion, the in-process CoreLoopController, and
+// the new scenario keys. (They live with the HIL tests because these are the parts the HIL mode uses.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <deque>
+
+#include "core/joystick.h"
+#include "sim/runner.h"
+#include "sim/scenario.h"
+#include "tests/hil/testfw.h"
+
+namespace {
+
+using core::proto::Message;
+using core::proto::Mode;
+using core::proto::MsgType;
+
+// Tests the ADC helpers: simavr's transfer function at its ends, and that adc_mv_for_counts gives the
+// smallest voltage that reads each count.
+TEST(Board, AdcCountsAndTheirSmallestVoltage) {
+  EXPECT_EQ(sim::board::adc_counts(0), 0);
+  EXPECT_EQ(sim::board::adc_counts(2500), 511);   // 2500·1023/5000 = 511.5
+  EXPECT_EQ(sim::board::adc_counts(5000), 1023);
+  EXPECT_EQ(sim::board::adc_counts(9000), 1023);
+  for (uint16_t c = 0; c <= 1023; ++c) {
+    const uint32_t mv = sim::board::adc_mv_for_counts(c);
+    ASSERT_EQ(sim::board::adc_counts(mv), c) << c;
+    if (mv > 0) {
+      ASSERT_LT(sim::board::adc_counts(mv - 1), c) << c;
+    }
+  }
+  EXPECT_EQ(sim::board::volts_to_mv(0.5104), 510u);
+  EXPECT_EQ(sim::board::volts_to_mv(-1), 0u);
+  EXPECT_EQ(sim::board::volts_to_mv(NAN), 0u);
+  EXPECT_EQ(sim::board::volts_to_mv(7.0), 5000u);
+}
+
+// Tests the joystick positions: centred reads 512 (the paper's dead zone → 0), the ends read 0 and 1023
+// (full ±255 commands).
+TEST(Board, JoystickPositions) {
+  EXPECT_EQ(sim::board::joystick_counts(0.0), 512);
+  EXPECT_EQ(sim::board::joystick_counts(1.0), 1023);
+  EXPECT_EQ(sim::board::joystick_counts(-1.0), 0);
+  EXPECT_EQ(sim::board::joystick_counts(NAN), 512);
+  EXPECT_EQ(core::joystick_to_command(sim::board::joystick_counts(0.0)), 0);
+  EXPECT_EQ(core::joystick_to_command(sim::board::joystick_counts(1.0)), 255);
+  EXPECT_EQ(core::joystick_to_command(sim::board::joystick_counts(-1.0)), -255);
+}
+
+// Tests the replayed encoder positions: `from` at the step start, `to` by its end, one count per edge at
+// edge_time, monotonic.
+TEST(Board, EncoderPositionDuringAStep) {
+  sim::BoardFrame f;
+  f.t0_s = 2.0;
+  f.dt_s = 0.001;
+  f.encoder_from[0] = 10;
+  f.encoder_to[0] = 14;
+  f.encoder_from[1] = 3;
+  f.encoder_to[1] = 0;
+  EXPECT_EQ(f.encoder_at(0, 2.0), 10);
+  EXPECT_EQ(f.encoder_at(0, 2.001), 14);
+  EXPECT_EQ(f.encoder_at(1, 2.001), 0);
+  for (int k = 1; k <= 4; ++k) {
+    const double t = sim::board::edge_time(2.0, 0.001, 4, k);
+    EXPECT_EQ(f.encoder_at(0, t), 10 + k);
+    EXPECT_EQ(f.encoder_at(0, t - 1e-9), 10 + k - 1);
+  }
+  int64_t prev = 3;
+  for (double t = 2.0; t <= 2.001; t += 1e-5) {
+    const int64_t q = f.encoder_at(1, t);
+    EXPECT_LE(q, prev);
+    prev = q;
+  }
+}
+
+// Decodes every frame in `bytes` (what the companion sent) with a robot-side decoder.
+std::vector<Message> decode(const std::vector<uint8_t>& bytes) {
+  core::proto::CommandDecoder d;
+  std::vector<Message> out;
+  for (uint8_t b : bytes) {
+    Message m;
+    if (d.feed(b, m) == core::proto::DecodeStatus::kMessage) out.push_back(m);
+  }
+  return out;
+}
+
+// A Telemetry frame as the robot would send it, in the given mode.
+std::vector<uint8_t> telemetry_frame(Mode mode, uint8_t status) {
+  Message m{};
+  m.type = MsgType::kTelemetry;
+  m.seq = 0;
+  m.telemetry = core::proto::Telemetry{};
+  m.telemetry.mode = static_cast<uint8_t>(mode);
+  m.telemetry.status = status;
+  uint8_t buf[core::proto::kMaxWireBytes];
+  const size_t n = core::proto::encode_frame(m, buf, sizeof buf);
+  return std::vector<uint8_t>(buf, buf + n);
+}
+
+// Tests the companion's opening: SetMode(AUTO), ScanControl, SetWheelSpeeds in 0.01 rad/s, with rising seq;
+// then setpoints every command period, and SetMode repeated every mode_retry_s until telemetry shows AUTO.
+TEST(ScriptedCompanion, CommandsAutoAndKeepsTheLinkAlive) {
+  sim::ScriptedCompanion::Params p;
+  sim::ScriptedCompanion c(p);
+  sim::DriveSegment seg;
+  seg.kind = sim::DriveSegment::Kind::kWheelSpeeds;
+  seg.omega_left_radps = 10;
+  seg.omega_right_radps = -12.345;
+  std::vector<uint8_t> out;
+  c.tick(0.0, &seg, out);
+  auto m = decode(out);
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m[0].type, MsgType::kSetMode);
+  EXPECT_EQ(m[0].set_mode.mode, static_cast<uint8_t>(Mode::kAuto));
+  EXPECT_EQ(m[1].type, MsgType::kScanControl);
+  EXPECT_EQ(m[1].scan_control.run, 1);
+  EXPECT_EQ(m[2].type, MsgType::kSetWheelSpeeds);
+  EXPECT_EQ(m[2].set_wheel_speeds.left_crad_s, 1000);
+  EXPECT_EQ(m[2].set_wheel_speeds.right_crad_s, -1235);
+  EXPECT_EQ(m[1].seq, static_cast<uint8_t>(m[0].seq + 1));
+  out.clear();
+  c.tick(0.05, &seg, out);
+  EXPECT_TRUE(out.empty());
+  c.tick(0.1, &seg, out);
+  m = decode(out);
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].type, MsgType::kSetWheelSpeeds);
+  out.clear();
+  c.tick(0.25, &seg, out);  // no telemetry yet: SetMode and ScanControl again
+  m = decode(out);
+  ASSERT_GE(m.size(), 2u);
+  EXPECT_EQ(m[0].type, MsgType::kSetMode);
+  // Telemetry in AUTO and scanning: no more SetMode / ScanControl, only setpoints.
+  for (uint8_t b : telemetry_frame(Mode::kAuto, core::kStatusScanning)) c.receive(b);
+  EXPECT_EQ(c.telemetry_frames(), 1u);
+  out.clear();
+  for (double t = 0.3; t < 1.0; t += 0.001) c.tick(t, &seg, out);
+  m = decode(out);
+  EXPECT_EQ(m.size(), 7u);  // every 0.1 s
+  for (const Message& x : m) EXPECT_EQ(x.type, MsgType::kSetWheelSpeeds);
+}
+
+// Tests a joystick segment (SetMode(MANUAL), then Heartbeats at 10 Hz), a twist segment (SetTwist in mm/s
+// and mrad/s), silence (nothing at all) and injected bytes (sent first, raw).
+TEST(ScriptedCompanion, ManualTwistSilenceAndInjection) {
+  sim::ScriptedCompanion::Params p;
+  p.scan = false;
+  sim::ScriptedCompanion c(p);
+  sim::DriveSegment stick;
+  stick.kind = sim::DriveSegment::Kind::kJoystick;
+  std::vector<uint8_t> out;
+  c.tick(0.0, &stick, out);
+  auto m = decode(out);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0].set_mode.mode, static_cast<uint8_t>(Mode::kManual));
+  EXPECT_EQ(m[1].type, MsgType::kHeartbeat);
+  EXPECT_EQ(c.wanted_mode(), Mode::kManual);
+  sim::DriveSegment twist;
+  twist.kind = sim::DriveSegment::Kind::kTwist;
+  twist.speed_mps = 0.825;
+  twist.yaw_rate_radps = -0.625;
+  out.clear();
+  c.tick(0.01, &twist, out);
+  m = decode(out);
+  ASSERT_EQ(m.size(), 2u);
+  EXPECT_EQ(m[0].set_mode.mode, static_cast<uint8_t>(Mode::kAuto));
+  EXPECT_EQ(m[1].type, MsgType::kSetTwist);
+  EXPECT_EQ(m[1].set_twist.v_mm_s, 825);
+  EXPECT_EQ(m[1].set_twist.omega_mrad_s, -625);
+  EXPECT_NEAR(c.setpoint_radps(0), 12.0, 1e-3);  // (v + ωC/2)/R: the left side is the outer one
+  EXPECT_NEAR(c.setpoint_radps(1), 10.0, 1e-3);
+  c.set_silent(true);
+  out.clear();
+  for (double t = 0.02; t < 2.0; t += 0.001) c.tick(t, &twist, out);
+  EXPECT_TRUE(out.empty());
+  c.set_silent(false);
+  c.inject({0xAA, 0xBB});
+  c.tick(2.0, &twist, out);
+  ASSERT_GE(out.size(), 3u);
+  EXPECT_EQ(out[0], 0xAA);
+  EXPECT_EQ(out[1], 0xBB);
+}
+
+// Tests that the companion counts malformed frames from the robot and still decodes the good one after.
+TEST(ScriptedCompanion, CountsFrameErrors) {
+  sim::ScriptedCompanion c(sim::ScriptedCompanion::Params{});
+  for (uint8_t b : {0x05, 0x11, 0x22, 0x33, 0x44, 0x00}) c.receive(b);  // a frame with a bad CRC
+  EXPECT_EQ(c.frame_errors(), 1u);
+  for (uint8_t b : telemetry_frame(Mode::kHold, 0)) c.receive(b);
+  EXPECT_EQ(c.telemetry_frames(), 1u);
+  EXPECT_EQ(c.telemetry().mode, static_cast<uint8_t>(Mode::kHold));
+  EXPECT_EQ(c.frame_errors(), 1u);
+}
+
+// A board for the in-process controller alone: fixed sensor values, a scripted scanner, and a loopback of
+// the serial line through a ScriptedCompanion.
+struct FakeBoard : sim::RoverBoard {
+  sim::BoardFrame f;
+  std::deque<std::pair<double, uint8_t>> down;
+  std::vector<std::pair<double, uint8_t>> up;
+  std::vector<double> steps, measures;
+  sim::ScriptedCompanion companion{sim::ScriptedCompanion::Params{}};
+  const sim::BoardFrame& frame() const override { return f; }
+  bool step_pulse(double t, bool) override {
+    steps.push_back(t);
+    return steps.size() == 3;  // the third step passes the magnet
+  }
+  sim::RangeReading measure_range(double t) override {
+    measures.push_back(t);
+    sim::RangeReading r;
+    r.valid = true;
+    r.status = sim::RangeStatus::kValid;
+    r.range_mm = 1500;
+    return r;
+  }
+  double range_budget_s() const override { return 0.033; }
+  bool take_downlink(double until, uint8_t* b, double* t) override {
+    if (down.empty() || down.front().first > until) return false;
+    *t = down.front().first;
+    *b = down.front().second;
+    down.pop_front();
+    return true;
+  }
+  void uplink(uint8_t b, double t) override {
+    up.push_back({t, b});
+    companion.receive(b);
+  }
+};
+
+// Tests the in-process loop: one Controller::step per 2.5 ms; commands arrive through the serial model
+// and put it in AUTO; telemetry comes back at 20 Hz and its bytes leave no faster than the baud rate;
+// encoder counts are decoded x2; the scan steps and one measurement per step comes back as range_new.
+TEST(CoreLoopController, RunsTheFirmwareBoardLayerInProcess) {
+  FakeBoard b;
+  b.f.dt_s = 0.001;
+  b.f.imu_valid = true;
+  b.f.temperature_valid = true;
+  b.f.temperature_c = 21.3;
+  for (int i = 0; i < 4; ++i) b.f.adc_mv[i] = i < 2 ? sim::board::adc_mv_for_counts(512) : 600;
+  sim::CoreLoopController ctl;
+  sim::DriveSegment seg;
+  seg.kind = sim::DriveSegment::Kind::kWheelSpeeds;
+  seg.omega_left_radps = 5;
+  seg.omega_right_radps = 5;
+  int64_t q = 0;
+  for (int k = 0; k < 1000; ++k) {
+    b.f.t0_s = k * 0.001;
+    std::vector<uint8_t> out;
+    b.companion.tick(b.f.t0_s, &seg, out);
+    for (uint8_t x : out) b.down.push_back({b.f.t0_s, x});
+    b.f.encoder_from[0] = b.f.encoder_from[1] = q;
+    q += 1;  // one quadrature count per ms on both sides
+    b.f.encoder_to[0] = b.f.encoder_to[1] = q;
+    ctl.advance(b);
+  }
+  EXPECT_EQ(ctl.loops(), 400u);  // 1 s / 2.5 ms
+  EXPECT_EQ(ctl.controller().mode(), Mode::kAuto);
+  EXPECT_FLOAT_EQ(ctl.controller().setpoint_radps(0), 5.0f);
+  EXPECT_NEAR(b.companion.telemetry_frames(), 20.0, 1.0);
+  EXPECT_EQ(b.companion.frame_errors(), 0u);
+  for (size_t i = 1; i < b.up.size(); ++i) ASSERT_GE(b.up[i].first - b.up[i - 1].first, 10.0 / 115200 - 1e-12);
+  // x2 decoding: 1000 quadrature counts → 500 in the firmware's counter (as reported in telemetry).
+  EXPECT_NEAR(b.companion.telemetry().encoder_counts[0], sim::board::decoded_count(q - 1), 30);
+  EXPECT_EQ(b.companion.telemetry().temperature_cdeg_c, 2100);  // the LM75's 0.5 °C step below 21.3
+  // Scan: steps at the 20 ms period, each waiting for its 33 ms measurement → one every ~35 ms.
+  ASSERT_GT(b.steps.size(), 20u);
+  EXPECT_EQ(b.measures.size(), b.steps.size());
+  EXPECT_NEAR(b.steps[1] - b.steps[0], 0.035, 0.0026);
+  EXPECT_GT(b.companion.scan_points(), 15u);
+}
+
+// Tests the whole in-process mode in a Simulation (`georover sim --controller core`): AUTO reached and the
+// wheel speeds tracked.
+TEST(CoreLoopController, DrivesTheSimulatedRover) {
+  sim::Scenario sc = sim::load_scenario_text(
+      "[scenario]\nname = \"core\"\nduration_s = 3\n[controller]\ntype = \"core\"\nsend_gains = true\n"
+      "[sensors.encoder]\ncounts_per_rev = 720\n[[drive]]\nduration_s = 3\nomega_left_radps = 8\nomega_right_radps = 8\n",
+      "core.toml");
+  EXPECT_EQ(sc.controller.loop, sim::ControllerLoop::kCore);
+  sim::Simulation s(sc, 1);
+  ASSERT_NE(s.companion(), nullptr);
+  sim::RunOptions o;
+  s.run(o, nullptr);
+  const sim::VehicleState& v = s.vehicle().state();
+  EXPECT_NEAR(v.wheel_speed_radps[0], 8.0, 0.4);
+  EXPECT_NEAR(v.wheel_speed_radps[2], 8.0, 0.4);
+  EXPECT_EQ(s.companion()->telemetry().mode, static_cast<uint8_t>(Mode::kAuto));
+  EXPECT_TRUE(s.companion()->gains_acked());
+  EXPECT_GT(v.x_m, 1.0);
+}
+
+// Tests a joystick segment in the scripted mode (no controller): the paper's open-loop mapping drives
+// forward, and centred it coasts.
+TEST(Scenario, JoystickSegmentInTheScriptedMode) {
+  sim::Scenario sc = sim::load_scenario_text(
+      "[scenario]\nname = \"stick\"\nduration_s = 2\n[[drive]]\nduration_s = 1\njoystick_throttle = 1\njoystick_steer = 0\n"
+      "[[drive]]\nduration_s = 1\njoystick_throttle = 0\njoystick_steer = 0\n",
+      "stick.toml");
+  ASSERT_EQ(sc.drive[0].kind, sim::DriveSegment::Kind::kJoystick);
+  sim::Simulation s(sc, 1);
+  for (int k = 0; k < 1000; ++k) s.step(nullptr);
+  const double v_full = s.vehicle().state().vx_mps;
+  EXPECT_GT(v_full, 0.5);
+  // Full duty at the bus voltage: the motors see (nearly) the whole battery.
+  EXPECT_GT(s.vehicle().state().motor_voltage_v[0], 12.0);
+  for (int k = 0; k < 100; ++k) s.step(nullptr);
+  EXPECT_LT(s.vehicle().state().vx_mps, v_full);
+  EXPECT_LT(std::abs(s.vehicle().state().motor_current_a[0]), 0.5) << "coasting: no current";
+}
+
+// Tests the new keys' errors: a joystick segment mixed with wheel speeds, and a lone stick axis.
+TEST(Scenario, JoystickKeysAreChecked) {
+  auto error_of = [](const std::string& drive) {
+    try {
+      sim::load_scenario_text("[scenario]\nname = \"x\"\n" + drive, "x.toml");
+    } catch (const sim::ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("[[drive]]\nduration_s = 1\njoystick_throttle = 1\njoystick_steer = 0\nomega_left_radps = 1\n"
+                     "omega_right_radps = 1\n")
+                .find("joystick"),
+            std::string::npos);
+  EXPECT_NE(error_of("[[drive]]\nduration_s = 1\njoystick_throttle = 1\n").find("joystick_steer"), std::string::npos);
+  EXPECT_NE(error_of("[[drive]]\nduration_s = 1\njoystick_throttle = 2\njoystick_steer = 0\n").find("joystick_throttle"),
+            std::string::npos);
+  EXPECT_NE(error_of("[controller]\ntype = \"firmware\"\n").find("controller.type"), std::string::npos);
+}
+
+}  // namespace
