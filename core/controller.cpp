@@ -4,6 +4,15 @@
 
 #include "core/crc.h"
 
+// Functions marked GEOROVER_OUT_OF_LINE stay calls instead of being inlined into their callers: with
+// avr-gcc 5.4 -Os -flto the inlined copies cost about 1.3 KB of the Uno's flash (mostly control_tick and
+// build_next_frame inlined into step/take_tx, and the float range tests at every use). Behaviour is the same.
+#if defined(__GNUC__)
+#define GEOROVER_OUT_OF_LINE __attribute__((noinline))
+#else
+#define GEOROVER_OUT_OF_LINE
+#endif
+
 namespace core {
 
 namespace {
@@ -19,23 +28,62 @@ constexpr real kTiltMinAccel2 = (0.3f * kGravity_mps2) * (0.3f * kGravity_mps2);
 constexpr real kTiltMaxAccel2 = (4.0f * kGravity_mps2) * (4.0f * kGravity_mps2);
 constexpr uint16_t kMaxStepPeriodMs = 10000;
 
-// Finite test on the bits (exponent not all ones): a few integer instructions instead of two float calls.
-bool finite_bits(real x) {
+// Range tests on the IEEE-754 bits: a few integer instructions instead of float library calls (and out of
+// line, so that each use is a call, not a copy).
+uint32_t bits_of(real x) {
   uint32_t u;
   memcpy(&u, &x, sizeof(u));
-  return (u & 0x7F800000u) != 0x7F800000u;
+  return u;
 }
 
-bool positive_finite(real x) { return finite_bits(x) && x > 0; }
+// Finite: the exponent is not all ones.
+GEOROVER_OUT_OF_LINE bool finite_bits(real x) { return (bits_of(x) & 0x7F800000u) != 0x7F800000u; }
 
-int16_t round_to_i16(real x) {
-  if (!finite_bits(x)) return 0;
-  if (x >= 32767.0f) return 32767;
-  if (x <= -32767.0f) return -32767;
-  return static_cast<int16_t>(x < 0 ? x - 0.5f : x + 0.5f);
+// Finite and > 0: sign clear, not zero, below infinity's bits (subnormals are > 0 too).
+GEOROVER_OUT_OF_LINE bool positive_finite(real x) { return bits_of(x) - 1u < 0x7F7FFFFFu; }
+
+// Finite and ≥ 0 (−0 included, as −0 ≥ 0).
+GEOROVER_OUT_OF_LINE bool nonnegative_finite(real x) {
+  const uint32_t u = bits_of(x);
+  return u < 0x7F800000u || u == 0x80000000u;
+}
+
+// x·scale rounded to nearest and saturated to ±32767 like Telemetry's fixed-point fields (one shared
+// routine), but 0 for a non-finite product: a NaN command must stop the motor, not drive it.
+int16_t round_scaled(real x, real scale) {
+  const int16_t r = proto::to_fixed_i16(x, scale);
+  return r == proto::kNotAvailableI16 ? 0 : r;
 }
 
 uint16_t sat_u16(uint32_t x) { return x > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(x); }
+
+// Decimal digits of v at out (no terminator); returns their count (1..5).
+uint8_t write_decimal(char* out, uint16_t v) {
+  char rev[5];
+  uint8_t n = 0;
+  do {
+    rev[n++] = static_cast<char>('0' + v % 10u);
+    v = static_cast<uint16_t>(v / 10u);
+  } while (v != 0);
+  for (uint8_t i = 0; i < n; ++i) out[i] = rev[n - 1 - i];
+  return n;
+}
+
+// The sketch's Serial Monitor line "angle,range," + CRLF (what core::format_console_line prints), straight
+// from the wire values: the angle in degrees with one decimal, rounded half up from its centidegrees, with
+// integer arithmetic only. At most "360.0,65535,\r\n" = 14 characters.
+uint8_t write_console_line(char* out, uint16_t angle_cdeg, uint16_t range_mm) {
+  const uint16_t tenths = static_cast<uint16_t>((static_cast<uint32_t>(angle_cdeg) + 5u) / 10u);
+  uint8_t n = write_decimal(out, static_cast<uint16_t>(tenths / 10u));
+  out[n++] = '.';
+  out[n++] = static_cast<char>('0' + tenths % 10u);
+  out[n++] = ',';
+  n = static_cast<uint8_t>(n + write_decimal(out + n, range_mm));
+  out[n++] = ',';
+  out[n++] = '\r';
+  out[n++] = '\n';
+  return n;
+}
 
 // |a − b| of two wrapping counters, without signed overflow.
 uint32_t count_distance(int32_t a, int32_t b) {
@@ -52,16 +100,15 @@ ControllerParamError validate(const ControllerParams& p) {
   if (!positive_finite(p.supply_voltage_v)) return E::kSupplyVoltage;
   const PidConfig& c = p.pid;
   if (!finite_bits(c.gains.kp) || !finite_bits(c.gains.ki) || !finite_bits(c.gains.kd) || !finite_bits(c.output_min) ||
-      !finite_bits(c.output_max) || !(c.output_min < c.output_max) || !finite_bits(c.derivative_filter_tau_s) ||
-      c.derivative_filter_tau_s < 0)
+      !finite_bits(c.output_max) || !(c.output_min < c.output_max) || !nonnegative_finite(c.derivative_filter_tau_s))
     return E::kPid;
-  if (!finite_bits(p.speed_filter_tau_s) || p.speed_filter_tau_s < 0) return E::kSpeedFilter;
+  if (!nonnegative_finite(p.speed_filter_tau_s)) return E::kSpeedFilter;
   if (!positive_finite(p.max_wheel_speed_radps)) return E::kMaxWheelSpeed;
   if (p.control_period_us < 1000 || p.control_period_us > 50000) return E::kControlPeriod;
   if (!positive_finite(p.manual_max_speed_radps)) return E::kManualMaxSpeed;
   if (p.command_timeout_ms < 1) return E::kCommandTimeout;
-  if (!positive_finite(p.tilt_limit_rad) || p.tilt_limit_rad >= 0.5f * kPi || !finite_bits(p.tilt_hysteresis_rad) ||
-      p.tilt_hysteresis_rad < 0 || p.tilt_hysteresis_rad >= p.tilt_limit_rad)
+  if (!positive_finite(p.tilt_limit_rad) || p.tilt_limit_rad >= 0.5f * kPi ||
+      !nonnegative_finite(p.tilt_hysteresis_rad) || p.tilt_hysteresis_rad >= p.tilt_limit_rad)
     return E::kTilt;
   if (p.stall_duty < 1 || p.stall_time_ms < 1) return E::kStall;
   if (!positive_finite(p.encoder_max_radps)) return E::kEncoderMax;
@@ -81,19 +128,18 @@ Controller::Controller(const ControllerParams& params)
   s_.mode = Mode::kBoot;
   s_.step_period_ms = p_.scan_step_period_ms;
   s_.console = p_.console_mode;
-  s_.cos2_trip = s_.cos2_clear = 1;
   s_.telem_period_us = static_cast<uint32_t>(p_.telemetry_period_ms > 0 ? p_.telemetry_period_ms : 50) * 1000u;
   if (param_error_ == ControllerParamError::kOk) {
     s_.rad_per_count = kTwoPi / static_cast<real>(p_.encoder_counts_per_rev);
     s_.duty_per_volt = static_cast<real>(kCommandMax) / p_.supply_voltage_v;
     s_.max_counts_per_s = p_.encoder_max_radps / s_.rad_per_count;
     s_.yaw_per_wheel_rad = p_.geometry.wheel_radius_m / p_.geometry.track_m;
-    s_.inv_speed_tau = p_.speed_filter_tau_s > 0 ? 1.0f / p_.speed_filter_tau_s : 0.0f;
+    s_.inv_speed_tau = positive_finite(p_.speed_filter_tau_s) ? 1.0f / p_.speed_filter_tau_s : 0.0f;  // 0: raw
     const real c_trip = cosf(p_.tilt_limit_rad);
     const real c_clear = cosf(p_.tilt_limit_rad - p_.tilt_hysteresis_rad);
     s_.cos2_trip = c_trip * c_trip;
     s_.cos2_clear = c_clear * c_clear;
-    s_.scanning = s_.console;
+    if (s_.console) start_scan();
     s_.faults_latched = kFaultReset;
   } else {
     s_.faults_active = kFaultConfig;
@@ -130,7 +176,7 @@ void Controller::raise_event(uint16_t bits) {
   s_.faults_latched |= bits;
 }
 
-void Controller::set_condition(uint16_t bit, bool present) {
+GEOROVER_OUT_OF_LINE void Controller::set_condition(uint16_t bit, bool present) {
   if (present) {
     raise_event(bit);
     s_.faults_active |= bit;
@@ -250,9 +296,7 @@ void Controller::handle_command(const Message& m) {
       }
       if (period != 0) s_.step_period_ms = period;
       if (run && !s_.scanning) {
-        s_.scanning = true;
-        s_.awaiting_range = false;
-        s_.last_step_ms = static_cast<uint16_t>(ms16() - s_.step_period_ms);  // step at the next loop
+        start_scan();
       } else if (!run) {
         s_.scanning = false;
         s_.awaiting_range = false;
@@ -283,6 +327,7 @@ const ControllerOutputs& Controller::step(const ControllerInputs& in) {
   if (!s_.started) {
     s_.started = true;
     s_.last_us = in.now_us;
+    s_.last_tick_us = in.now_us;
     s_.last_counts[0] = in.encoder_counts[0];
     s_.last_counts[1] = in.encoder_counts[1];
     s_.odom_counts[0] = in.encoder_counts[0];
@@ -335,10 +380,18 @@ const ControllerOutputs& Controller::step(const ControllerInputs& in) {
     s_.faults_latched &= static_cast<uint16_t>(~(kFaultStallLeft | kFaultStallRight));
   }
 
-  s_.ctrl_accum_us += dt_us;
-  if (s_.ctrl_accum_us >= p_.control_period_us) {
-    control_tick(in, s_.ctrl_accum_us);
-    s_.ctrl_accum_us = 0;
+  // The tick is due once the accumulated time reaches the period; the time past it carries over (a reset
+  // to 0 would stretch every late tick, and the rate would drift below 1/period with jittery timestamps).
+  // A backlog of a whole period or more is cut to just under one: at most one catch-up tick, at the next step.
+  const uint16_t period = p_.control_period_us;
+  const uint16_t to_due = static_cast<uint16_t>(period - s_.ctrl_accum_us);  // ≥ 1
+  if (dt_us >= to_due) {
+    const uint32_t past = dt_us - to_due;
+    s_.ctrl_accum_us = past < period ? static_cast<uint16_t>(past) : static_cast<uint16_t>(period - 1u);
+    control_tick(in, in.now_us - s_.last_tick_us);  // ≥ dt_us ≥ 1 µs
+    s_.last_tick_us = in.now_us;
+  } else {
+    s_.ctrl_accum_us = static_cast<uint16_t>(s_.ctrl_accum_us + dt_us);
   }
 
   // Pin duties, every step (a mode change shows at once, not at the next control tick).
@@ -354,11 +407,15 @@ const ControllerOutputs& Controller::step(const ControllerInputs& in) {
   return out_;
 }
 
+bool Controller::control_tick_due(uint32_t now_us) const {
+  if (!s_.started || param_error_ != ControllerParamError::kOk) return false;
+  return now_us - s_.last_us >= static_cast<uint32_t>(p_.control_period_us - s_.ctrl_accum_us);
+}
+
 void Controller::check_sensors(const ControllerInputs& in) {
   if (p_.sensors & kSensorImu) {
-    const bool finite = finite_bits(in.gyro_z_radps) && finite_bits(in.accel_mps2[0]) &&
-                        finite_bits(in.accel_mps2[1]) && finite_bits(in.accel_mps2[2]);
-    const bool imu_ok = in.imu_valid && finite;
+    bool imu_ok = in.imu_valid && finite_bits(in.gyro_z_radps);
+    for (int i = 0; i < 3; ++i) imu_ok = imu_ok && finite_bits(in.accel_mps2[i]);
     set_condition(kFaultImuInvalid, !imu_ok);
     bool stuck = false;
     if (imu_ok && p_.imu_stuck_ms > 0) {
@@ -379,9 +436,10 @@ void Controller::check_sensors(const ControllerInputs& in) {
       const real ax = in.accel_mps2[0], ay = in.accel_mps2[1], az = in.accel_mps2[2];
       const real a2 = ax * ax + ay * ay + az * az;
       if (a2 >= kTiltMinAccel2 && a2 <= kTiltMaxAccel2) {
+        const bool upright = positive_finite(az);  // az > 0 (a sign test: az is finite here)
         const real az2 = az * az;
-        const bool beyond = az <= 0 || az2 < s_.cos2_trip * a2;
-        const bool below_clear = az > 0 && az2 > s_.cos2_clear * a2;
+        const bool beyond = !upright || az2 < s_.cos2_trip * a2;
+        const bool below_clear = upright && az2 > s_.cos2_clear * a2;
         if (beyond) {
           if (!s_.tilt_timing) {
             s_.tilt_timing = true;
@@ -409,7 +467,7 @@ void Controller::check_sensors(const ControllerInputs& in) {
   }
 }
 
-void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
+GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
   const real dt_s = static_cast<real>(dt_us) * 1e-6f;
   const real inv_dt = 1e6f / static_cast<real>(dt_us);  // the one division per tick
   const real alpha = s_.inv_speed_tau > 0 ? min_of(1.0f, dt_s * s_.inv_speed_tau) : 1.0f;
@@ -447,13 +505,17 @@ void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
         continue;
       }
       const real volts = pid_[s].update(s_.setpoint_radps[s], s_.speed_radps[s], dt_s);
-      target[s] = static_cast<int16_t>(clamp_i32(round_to_i16(volts * s_.duty_per_volt), -kCommandMax, kCommandMax));
+      target[s] = static_cast<int16_t>(clamp_i32(round_scaled(volts, s_.duty_per_volt), -kCommandMax, kCommandMax));
     }
   }
   if (s_.mode == Mode::kHold || s_.mode == Mode::kBoot) target[0] = target[1] = 0;
 
-  const real step_f = static_cast<real>(p_.slew_duty_per_s) * dt_s;
-  const int16_t max_step = p_.slew_duty_per_s == 0 ? 0 : (step_f < 1 ? 1 : round_to_i16(step_f));
+  // Slew step of this tick: slew_duty_per_s · dt rounded, at least 1 (0 = no limit).
+  int16_t max_step = 0;
+  if (p_.slew_duty_per_s != 0) {
+    max_step = round_scaled(static_cast<real>(p_.slew_duty_per_s), dt_s);
+    if (max_step < 1) max_step = 1;
+  }
   for (int s = 0; s < 2; ++s) {
     const uint16_t stall_bit = s == 0 ? kFaultStallLeft : kFaultStallRight;
     if (s_.faults_latched & stall_bit) {
@@ -481,9 +543,10 @@ void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
 }
 
 Pose2 Controller::odometry_increment() const {
-  // Differential-drive odometry over the whole interval as one constant-twist arc (integrate_exact over
-  // dt = 1 with the wheel-angle increments as the "twist"): exact while the wheel speeds were constant,
-  // and computed only when a Telemetry is built, not every loop.
+  // Differential-drive odometry over the whole interval as one constant-twist arc, computed only when a
+  // Telemetry is built: path length ds and heading change Δψ from the wheel-angle increments; the
+  // displacement is the arc's chord, of length ds·sin(h)/h at the mean heading h = Δψ/2 (the same as
+  // integrate_exact's ds·[sin Δψ, 1 − cos Δψ]/Δψ, with one division and one sin/cos pair).
   real dtheta[2];
   for (int s = 0; s < 2; ++s) {
     const uint32_t du =
@@ -491,9 +554,13 @@ Pose2 Controller::odometry_increment() const {
     const real mag = static_cast<real>(count_distance(s_.sensed.encoder_counts[s], s_.odom_counts[s]));
     dtheta[s] = (du > 0x7FFFFFFFu ? -mag : mag) * s_.rad_per_count;
   }
-  const BodyTwist arc{0.5f * p_.geometry.wheel_radius_m * (dtheta[0] + dtheta[1]), 0,
-                      s_.yaw_per_wheel_rad * (dtheta[1] - dtheta[0])};
-  return integrate_exact(Pose2{0, 0, 0}, arc, 1.0f);
+  const real ds = 0.5f * p_.geometry.wheel_radius_m * (dtheta[0] + dtheta[1]);
+  const real dpsi = s_.yaw_per_wheel_rad * (dtheta[1] - dtheta[0]);
+  const real h = 0.5f * dpsi;
+  if (h == 0) return Pose2{ds, 0, 0};
+  const real sh = sinf(h);
+  const real chord = ds * sh / h;
+  return Pose2{chord * cosf(h), chord * sh, dpsi};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -522,7 +589,13 @@ void Controller::add_scan_point(uint16_t range_mm, uint8_t status) {
   ++s_.batch_count;
 }
 
-void Controller::scan_step(const ControllerInputs& in) {
+void Controller::start_scan() {
+  s_.scanning = true;
+  s_.awaiting_range = false;
+  s_.last_step_ms = static_cast<uint16_t>(ms16() - s_.step_period_ms);  // step at the next loop
+}
+
+GEOROVER_OUT_OF_LINE void Controller::scan_step(const ControllerInputs& in) {
   if (in.index_pulse) scan_.on_index();
   if (s_.awaiting_range) {
     if (in.range_new) {
@@ -551,7 +624,10 @@ void Controller::set_console(bool on) {
   s_.frame_pos = 0;  // never mix a half frame with text
   s_.frame_len = 0;
   s_.ack_count = 0;
-  if (!on) {  // a delimiter first, so the receiver drops the text it has buffered as a frame
+  decoder_.reset_frame();  // what was typed before the switch is not a frame
+  if (on) {
+    if (!s_.scanning && param_error_ == ControllerParamError::kOk) start_scan();
+  } else {  // a delimiter first, so the receiver drops the text it has buffered as a frame
     s_.frame[0] = 0;
     s_.frame_len = 1;
   }
@@ -619,9 +695,10 @@ void Controller::build_telemetry(Message& m) {
   s_.loop_exec_max_us = 0;
   t.rx = decoder_.counters();
   t.tx_dropped = s_.tx_dropped;
+  t.reset_flags = s_.reset_flags;
 }
 
-bool Controller::build_next_frame() {
+GEOROVER_OUT_OF_LINE bool Controller::build_next_frame() {
   s_.frame_pos = 0;
   s_.frame_len = 0;
   if (s_.console) {
@@ -631,12 +708,7 @@ bool Controller::build_next_frame() {
       --s_.batch_count;
       memmove(s_.batch, s_.batch + 1, s_.batch_count * sizeof(s_.batch[0]));
       if (!(pt.status_flags & proto::kScanFlagValid)) continue;
-      const int n = format_console_line(reinterpret_cast<char*>(s_.frame), sizeof(s_.frame) - 2,
-                                        static_cast<real>(pt.angle_cdeg) * 0.01f, pt.range_mm);
-      if (n <= 0) continue;
-      s_.frame[n] = '\r';
-      s_.frame[n + 1] = '\n';
-      s_.frame_len = static_cast<uint8_t>(n + 2);
+      s_.frame_len = write_console_line(reinterpret_cast<char*>(s_.frame), pt.angle_cdeg, pt.range_mm);
     }
     s_.telemetry_due = false;
     s_.faults_unsent = 0;

@@ -120,8 +120,9 @@ struct ControllerParams {
   uint16_t scan_step_period_ms = 20;     ///< default time between stepper steps (ms), 1..10000
   uint16_t scan_batch_max_age_ms = 200;  ///< a ScanBatch is sent when full or when its first point is this old
   bool scan_dir_cw = true;               ///< stepper DIR level (the sketch: HIGH = clockwise)
-  /// Console mode: the scan starts at power-up and each valid point is printed as the sketch's
-  /// "angle,range," line (\r\n) for the Arduino Serial Monitor; no binary frames are sent.
+  /// Console mode from power-up: the scan starts at once and each valid point is printed as the sketch's
+  /// "angle,range," line (\r\n) for the Arduino Serial Monitor; no binary frames are sent. The same as
+  /// Controller::set_console(true) before the first step.
   bool console_mode = false;
 };
 
@@ -195,7 +196,16 @@ class Controller {
 
   /// One loop: reads the inputs, runs the failsafes, the control law at its fixed rate and the scan, and
   /// returns the outputs (valid until the next step). The first call only initialises (motors coast).
+  /// Control ticks keep the rate 1/control_period_us over the long run whatever the step timing: each tick
+  /// is due when the time since the first step passes the next multiple of the period, and measures its own
+  /// interval (speed, PID and slew use the real time since the previous tick). After a stall longer than a
+  /// period, one tick runs at once and at most one catch-up tick at the next step; the rest is dropped.
   const ControllerOutputs& step(const ControllerInputs& in);
+
+  /// True when step() with in.now_us = now_us would run a control tick (the firmware uses it to keep the
+  /// IMU read and the tick in the same loop, and Telemetry building out of it). False before the first
+  /// step and while the parameters are invalid. Changes nothing.
+  bool control_tick_due(uint32_t now_us) const;
 
   /// Copies up to n bytes of pending output (frames, or console text) into buf and returns the count.
   /// Frames are produced on demand in the order: FaultEvent, Ack, ScanBatch, Telemetry; when the link is
@@ -203,8 +213,19 @@ class Controller {
   /// (counted in tx_dropped). buf may be null only when n == 0.
   size_t take_tx(uint8_t* buf, size_t n);
 
-  /// Switches console (text) output on or off at run time.
+  /// Switches console (text) output on or off at run time. On: from the next take_tx only "angle,range,"
+  /// lines are sent (pending frames and acks are dropped), and the scan starts if it is not running (as at
+  /// power-up with console_mode; not with invalid parameters). Off: a 0x00 goes out first, then frames;
+  /// the scan keeps running (ScanControl stops it). Either way the command decoder forgets a partial frame,
+  /// so typed text before the switch is not counted as a malformed frame.
   void set_console(bool on);
+
+  /// Records why the MCU started: MCUSR as captured at reset (proto::ResetFlag bits: PORF 0, EXTRF 1,
+  /// BORF 2, WDRF 3; other bits are ignored). Sent in every Telemetry (reset_flags). 0 until called
+  /// (unknown). Call once, before the first step.
+  void set_reset_flags(uint8_t mcusr_bits) {
+    s_.reset_flags = static_cast<uint8_t>(mcusr_bits & proto::kResetFlagsMask);
+  }
 
   // --- introspection (host simulator, tests, firmware diagnostics)
   proto::Mode mode() const { return s_.mode; }
@@ -212,6 +233,10 @@ class Controller {
   uint16_t faults_latched() const { return s_.faults_latched; }
   bool manual_armed() const { return s_.manual_armed; }
   bool scanning() const { return s_.scanning; }
+  /// True while console (text) output is on (console_mode at power-up, or set_console).
+  bool console() const { return s_.console; }
+  /// The reset flags given to set_reset_flags (proto::ResetFlag bits), 0 if never set.
+  uint8_t reset_flags() const { return s_.reset_flags; }
   /// Filtered measured wheel speed of side 0 (left) or 1 (right) (rad/s).
   real wheel_speed_radps(uint8_t side) const { return s_.speed_radps[side & 1u]; }
   /// Wheel-speed setpoint of a side (rad/s); 0 outside closed-loop driving.
@@ -225,7 +250,8 @@ class Controller {
   uint32_t time_ms() const { return s_.time_ms; }
   uint16_t tx_dropped() const { return s_.tx_dropped; }
   /// Odometry since the last Telemetry, in the body frame at that Telemetry: the encoder increments of both
-  /// sides (up to the last step) as one constant-twist arc (diff-drive kinematics + integrate_exact).
+  /// sides (up to the last step) as one constant-twist arc (diff-drive kinematics; exact for constant
+  /// wheel speeds, like integrate_exact).
   Pose2 odometry_increment() const;
 
  private:
@@ -241,6 +267,7 @@ class Controller {
   uint16_t ms16() const { return static_cast<uint16_t>(s_.time_ms); }
   uint16_t since_ms(uint16_t t0) const { return static_cast<uint16_t>(ms16() - t0); }
   void control_tick(const ControllerInputs& in, uint32_t dt_us);
+  void start_scan();
   void scan_step(const ControllerInputs& in);
   void add_scan_point(uint16_t range_mm, uint8_t status);
   bool joystick_centred(const ControllerInputs& in) const;
@@ -279,7 +306,8 @@ class Controller {
     uint32_t last_us;
     uint32_t time_ms;
     uint32_t ms_rem_us;
-    uint32_t ctrl_accum_us;
+    uint32_t last_tick_us;      // now_us of the last control tick (or of the first step)
+    uint16_t ctrl_accum_us;     // time past the last tick's due time (µs), < control_period_us
     uint32_t telem_accum_us;
     uint32_t telem_period_us;
     uint32_t loop_period_max_us;
@@ -318,6 +346,7 @@ class Controller {
     proto::ScanPointWire batch[proto::kMaxScanBatchPoints];
     // Transmit.
     bool console;
+    uint8_t reset_flags;
     bool telemetry_due;
     uint8_t tx_seq;
     uint8_t frame_len;

@@ -24,7 +24,7 @@ static_assert(offsetof(SetPidGains, kd_mv_per_radps2) + 2 == kBodySetPidGains, "
 static_assert(offsetof(ScanControl, run) + 1 == kBodyScanControl, "ScanControl layout");
 static_assert(sizeof(ClearFaults) == kBodyClearFaults, "ClearFaults layout");
 static_assert(sizeof(DecoderCounters) == 16 && offsetof(DecoderCounters, seq_gaps) == 14, "DecoderCounters layout");
-static_assert(offsetof(Telemetry, tx_dropped) + 2 == kBodyTelemetry, "Telemetry layout");
+static_assert(offsetof(Telemetry, reset_flags) + 1 == kBodyTelemetry, "Telemetry layout");
 static_assert(offsetof(ScanPointWire, status_flags) + 1 == kBodyScanPoint, "ScanPointWire layout");
 static_assert(offsetof(FaultEvent, latched) + 2 == kBodyFaultEvent, "FaultEvent layout");
 static_assert(sizeof(Ack) == kBodyAck, "Ack layout");
@@ -219,11 +219,22 @@ DecodeStatus FrameDecoderBase::finish_frame(Message& out) {
 }
 
 int16_t to_fixed_i16(real x, real scale) {
+  // Float comparisons and additions are library calls on the AVR; on IEEE-754 bits the magnitude tests are
+  // integer compares, and doubling is an exponent increment. Rounding uses round(|v|) = (trunc(2|v|) + 1) / 2,
+  // exact for every float (|v| + 0.5 would round once more, e.g. 0.49999997 + 0.5 → 1).
   const real v = x * scale;
-  if (!is_finite(v)) return kNotAvailableI16;
-  if (v >= 32767.0f) return 32767;
-  if (v <= -32767.0f) return -32767;
-  return static_cast<int16_t>(v < 0 ? v - 0.5f : v + 0.5f);
+  uint32_t bits;
+  memcpy(&bits, &v, sizeof bits);
+  const uint32_t mag = bits & 0x7FFFFFFFu;
+  const bool negative = bits != mag;
+  if (mag >= 0x7F800000u) return kNotAvailableI16;      // infinity or NaN
+  if (mag >= 0x46FFFE00u) return negative ? -32767 : 32767;  // |v| ≥ 32767.0f
+  if (mag < 0x3F000000u) return 0;                        // |v| < 0.5 (also subnormal: no exponent to bump)
+  const uint32_t twice_bits = mag + 0x00800000u;          // 2|v|, exact: normal and far from overflow
+  real twice;
+  memcpy(&twice, &twice_bits, sizeof twice);
+  const uint16_t r = static_cast<uint16_t>((static_cast<uint16_t>(twice) + 1u) >> 1);  // 2|v| < 65534
+  return static_cast<int16_t>(negative ? -static_cast<int16_t>(r) : static_cast<int16_t>(r));
 }
 
 }  // namespace proto

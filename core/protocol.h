@@ -24,7 +24,8 @@ namespace core {
 namespace proto {
 
 /// Version byte of every frame; a receiver drops frames of any other version (counted as bad_version).
-constexpr uint8_t kProtocolVersion = 1;
+/// 2: Telemetry gained reset_flags (83-byte body). 1: the first release (82-byte Telemetry).
+constexpr uint8_t kProtocolVersion = 2;
 /// Header bytes before the body: version, type, seq.
 constexpr uint8_t kHeaderBytes = 3;
 /// CRC bytes after the body.
@@ -144,7 +145,19 @@ struct Telemetry {
   uint16_t loop_exec_us_max;         ///< longest loop execution time the firmware reported since the last one (µs)
   DecoderCounters rx;                ///< the robot's command-decoder counters
   uint16_t tx_dropped;               ///< messages or scan points the robot could not send (queue full), wrapping
+  uint8_t reset_flags;               ///< why the robot's MCU last started: ResetFlag bits (MCUSR), 0 = unknown
 };
+
+/// Telemetry.reset_flags: the ATmega328P's MCUSR bits as captured at reset (several may be set, e.g. power-on
+/// together with brown-out). All zero when unknown (a bootloader cleared MCUSR, or a host run).
+enum ResetFlag : uint8_t {
+  kResetPowerOn = 1u << 0,   ///< PORF: power-on
+  kResetExternal = 1u << 1,  ///< EXTRF: reset pin (button, or the USB-serial DTR auto-reset)
+  kResetBrownOut = 1u << 2,  ///< BORF: the supply dipped below the brown-out level
+  kResetWatchdog = 1u << 3,  ///< WDRF: the watchdog expired (the loop stopped kicking it)
+};
+/// The bits of ResetFlag; others are never sent.
+constexpr uint8_t kResetFlagsMask = 0x0F;
 
 /// One scan point. status_flags: bits 0..3 = VL53L0X RangeStatus (15 = no reading, sensor timeout),
 /// bit 4 = valid point (kScanFlagValid), bit 5 = first point of a revolution (kScanFlagRevStart),
@@ -207,7 +220,7 @@ constexpr uint8_t kBodyHeartbeat = 0;
 constexpr uint8_t kBodySetPidGains = 6;
 constexpr uint8_t kBodyScanControl = 3;
 constexpr uint8_t kBodyClearFaults = 2;
-constexpr uint8_t kBodyTelemetry = 82;
+constexpr uint8_t kBodyTelemetry = 83;
 constexpr uint8_t kBodyScanPoint = 5;
 constexpr uint8_t kBodyFaultEvent = 10;
 constexpr uint8_t kBodyAck = 3;
@@ -313,7 +326,8 @@ using HostDecoder = FrameDecoder<kMaxFrameBytes>;
 /// Decoder sized for commands only (robot side).
 using CommandDecoder = FrameDecoder<kMaxCommandFrameBytes>;
 
-/// x·scale rounded to nearest and saturated to ±32767; non-finite x gives kNotAvailableI16.
+/// x·scale rounded to nearest (halves away from zero) and saturated to ±32767; a non-finite product gives
+/// kNotAvailableI16. One float multiplication; the rest is integer work on the bits.
 int16_t to_fixed_i16(real x, real scale);
 
 }  // namespace proto

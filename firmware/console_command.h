@@ -5,7 +5,8 @@
 /// and starts the scan, `binary` switches back to protocol frames. A command counts only as a whole line of
 /// printable ASCII between two line ends (or the start), so binary COBS frames, which are not text lines,
 /// practically never match (the 9-byte pattern "\n" + word + "\n" inside a frame is needed).
-/// The same bytes still go to the controller's frame decoder, which drops them as a malformed frame.
+/// The same bytes still go to the controller's frame decoder; Controller::set_console() makes it forget the
+/// typed line, so a command costs no malformed-frame count (other typed text is counted when a 0x00 ends it).
 #include <stdint.h>
 
 namespace fw {

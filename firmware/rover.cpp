@@ -6,7 +6,6 @@
 #include <string.h>
 
 #include "core/controller.h"
-#include "core/protocol.h"
 #include "firmware/adc_scan.h"
 #include "firmware/board_pins.h"
 #include "firmware/config.h"
@@ -54,29 +53,9 @@ uint8_t g_duty[4];         // duties last written to IN1/IN2 left, IN1/IN2 right
 bool g_dir_cw;             // level last written to DIR
 bool g_console;
 
-// Load balancing: the controller's PID runs on every second step (each 5 ms control tick, ~1.4 ms) and a
-// Telemetry frame ~1.75 ms to build inside take_tx, so the two never share a loop: the IMU is read in tick
-// loops, take_tx runs in the others. This mirrors Controller::step's tick rule (accumulate the step
-// interval, tick at ≥ control_period_us, restart from 0); if that rule changes, only the balance suffers.
-struct TickPredictor {
-  uint32_t last_us;
-  uint32_t accum_us;
-  bool started;
-  /// True when the controller step at now_us will run its control tick.
-  bool next(uint32_t now_us) {
-    if (!started) {
-      started = true;
-      last_us = now_us;
-      return false;
-    }
-    accum_us += now_us - last_us;
-    last_us = now_us;
-    if (accum_us < kParams.control_period_us) return false;
-    accum_us = 0;
-    return true;
-  }
-};
-TickPredictor g_tick;
+// Load balancing: the controller's PID runs on every second step (each 5 ms control tick, ~1.3 ms) and a
+// Telemetry frame takes ~1.2 ms to build inside take_tx, so the two never share a loop: the IMU is read in
+// tick loops, take_tx runs in the others. Controller::control_tick_due() says in advance which loops tick.
 
 const uint8_t kBridgePins[4] = {kPinLeftIn1, kPinLeftIn2, kPinRightIn1, kPinRightIn2};
 
@@ -86,20 +65,12 @@ void print_banner() {
   Serial.print(F("\r\n"));
 }
 
-// Console mode from a typed command: text output, and the scan started through the controller's own
-// command path (a ScanControl frame, as the companion would send it; in console mode no Ack is sent).
+// Console mode from a typed command (or kConsoleAtPowerUp): the controller switches to text output, starts
+// the scan and forgets the typed text in its frame decoder.
 void enter_console() {
   if (g_console) return;
   g_console = true;
   g_ctrl.set_console(true);
-  core::proto::Message m;
-  m.type = core::proto::MsgType::kScanControl;
-  m.seq = 0;
-  m.scan_control = core::proto::ScanControl{0, 1};
-  uint8_t frame[16];
-  const size_t n = core::proto::encode_frame(m, frame, sizeof frame);
-  g_ctrl.feed_byte(0);  // ends the typed text as a (dropped) frame first
-  for (size_t i = 0; i < n; ++i) g_ctrl.feed_byte(frame[i]);
   print_banner();
 }
 
@@ -172,7 +143,7 @@ void apply(const core::ControllerOutputs& out, uint16_t now_ms) {
 
 // At most kTxChunk bytes per call: a byte costs ~7.5 µs through HardwareSerial::write, and 32 B per 5 ms
 // (6.4 kB/s) is three times the default data rate (docs/protocol.md), so a full 63-byte burst would only
-// lengthen the loop that also builds a Telemetry frame (~1.75 ms inside take_tx).
+// lengthen the loop that also builds a Telemetry frame (~1.2 ms inside take_tx).
 constexpr size_t kTxChunk = 32;
 
 void transmit() {
@@ -203,6 +174,7 @@ void rover_setup() {
   g_ranger.init();
   g_temp_read_ms = now_ms;
   g_in.temperature_valid = lm75_read(&g_in.temperature_c);
+  g_ctrl.set_reset_flags(reset_flags());  // MCUSR from .init3: reported in every Telemetry
   if (kConsoleAtPowerUp) enter_console();
   wdt_enable(WDTO_250MS);
   g_next_us = micros();
@@ -213,11 +185,14 @@ void rover_loop() {
   uint32_t start = micros();
   while (static_cast<int32_t>(start - g_next_us) < 0) start = micros();
   if (start - g_next_us >= kPeriod) g_next_us = start;  // far behind: restart the schedule, do not burst
+  // The scheduled start, not micros(): with the loop at exactly half the control period, ticks fall due on
+  // loop starts, and micros() jitter of a few µs would move single ticks to the neighbouring loop (2.5 and
+  // 7.5 ms tick intervals, twice the speed quantisation). The controller's rate is right either way.
   g_in.now_us = g_next_us;
   g_next_us += kPeriod;
   const uint16_t now_ms = static_cast<uint16_t>(millis());
 
-  const bool tick = g_tick.next(g_in.now_us);
+  const bool tick = g_ctrl.control_tick_due(g_in.now_us);
 
   read_sensors(now_ms, tick);
   receive();

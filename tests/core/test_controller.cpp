@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "core/scan.h"
+
 namespace {
 
 using core::Controller;
@@ -293,6 +295,87 @@ TEST(Controller, InvalidParamsAreInert) {
   q.control_period_us = 100;
   EXPECT_EQ(core::validate(q), core::ControllerParamError::kControlPeriod);
   EXPECT_EQ(core::validate(test_params()), core::ControllerParamError::kOk);
+}
+
+// Tests validate() on every float field at the edges of its documented range: NaN and infinities are
+// always refused; "> 0" fields refuse 0 and −0 and accept the smallest subnormal; "≥ 0" fields accept 0
+// and −0 and refuse the smallest negative; finite-only fields accept negatives. The error names the field.
+TEST(Controller, ValidateFloatEdges) {
+  using E = core::ControllerParamError;
+  using Field = std::function<float&(ControllerParams&)>;
+  enum Kind { kPositive, kNonNegative, kFinite };
+  struct Case {
+    const char* name;
+    Field field;
+    Kind kind;
+    E error;
+  };
+  const std::vector<Case> cases = {
+      {"wheel_radius_m", [](ControllerParams& p) -> float& { return p.geometry.wheel_radius_m; }, kPositive,
+       E::kGeometry},
+      {"track_m", [](ControllerParams& p) -> float& { return p.geometry.track_m; }, kPositive, E::kGeometry},
+      {"supply_voltage_v", [](ControllerParams& p) -> float& { return p.supply_voltage_v; }, kPositive,
+       E::kSupplyVoltage},
+      {"kp", [](ControllerParams& p) -> float& { return p.pid.gains.kp; }, kFinite, E::kPid},
+      {"ki", [](ControllerParams& p) -> float& { return p.pid.gains.ki; }, kFinite, E::kPid},
+      {"kd", [](ControllerParams& p) -> float& { return p.pid.gains.kd; }, kFinite, E::kPid},
+      {"derivative_filter_tau_s", [](ControllerParams& p) -> float& { return p.pid.derivative_filter_tau_s; },
+       kNonNegative, E::kPid},
+      {"speed_filter_tau_s", [](ControllerParams& p) -> float& { return p.speed_filter_tau_s; }, kNonNegative,
+       E::kSpeedFilter},
+      {"max_wheel_speed_radps", [](ControllerParams& p) -> float& { return p.max_wheel_speed_radps; }, kPositive,
+       E::kMaxWheelSpeed},
+      {"manual_max_speed_radps", [](ControllerParams& p) -> float& { return p.manual_max_speed_radps; }, kPositive,
+       E::kManualMaxSpeed},
+      {"tilt_limit_rad", [](ControllerParams& p) -> float& { return p.tilt_limit_rad; }, kPositive, E::kTilt},
+      {"tilt_hysteresis_rad", [](ControllerParams& p) -> float& { return p.tilt_hysteresis_rad; }, kNonNegative,
+       E::kTilt},
+      {"encoder_max_radps", [](ControllerParams& p) -> float& { return p.encoder_max_radps; }, kPositive,
+       E::kEncoderMax},
+  };
+  const float nan = std::nanf(""), inf = INFINITY, tiny = std::nextafter(0.0f, 1.0f);
+  for (const Case& c : cases) {
+    std::vector<float> bad = {nan, -nan, inf, -inf};
+    std::vector<float> good;
+    switch (c.kind) {
+      case kPositive:
+        bad.insert(bad.end(), {0.0f, -0.0f, -tiny, -1.0f});
+        good = {tiny, 1e-3f};
+        break;
+      case kNonNegative:
+        bad.insert(bad.end(), {-tiny, -1.0f});
+        good = {0.0f, -0.0f, tiny};
+        break;
+      case kFinite: good = {-1.0f, 0.0f}; break;
+    }
+    for (float v : bad) {
+      ControllerParams p = test_params();
+      c.field(p) = v;
+      EXPECT_EQ(core::validate(p), c.error) << c.name << " = " << v;
+    }
+    for (float v : good) {
+      ControllerParams p = test_params();
+      if (c.error == E::kTilt) p.tilt_hysteresis_rad = 0;  // must stay below the limit
+      c.field(p) = v;
+      EXPECT_EQ(core::validate(p), E::kOk) << c.name << " = " << v;
+    }
+  }
+  // The PID output range must be ordered; the tilt limit below 90°, its hysteresis below the limit.
+  ControllerParams p = test_params();
+  p.pid.output_min = p.pid.output_max;
+  EXPECT_EQ(core::validate(p), E::kPid);
+  p = test_params();
+  p.pid.output_max = nan;
+  EXPECT_EQ(core::validate(p), E::kPid);
+  p = test_params();
+  p.tilt_limit_rad = 0.5f * core::kPi;
+  EXPECT_EQ(core::validate(p), E::kTilt);
+  p.tilt_limit_rad = std::nextafter(0.5f * core::kPi, 0.0f);
+  EXPECT_EQ(core::validate(p), E::kOk);
+  p.tilt_hysteresis_rad = p.tilt_limit_rad;
+  EXPECT_EQ(core::validate(p), E::kTilt);
+  p.tilt_hysteresis_rad = std::nextafter(p.tilt_limit_rad, 0.0f);
+  EXPECT_EQ(core::validate(p), E::kOk);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -668,6 +751,91 @@ TEST(Controller, LoopOkAndEncoderJump) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Control-tick timing
+
+// A controller whose command counts its control ticks: MANUAL open loop from power-up (boot_to_manual,
+// stick centred at first), a slew limit of 100 duty/s so that every tick shorter than 10 ms moves the
+// command by exactly one step towards full throttle, and no stall or sensor checks.
+ControllerParams tick_counting_params() {
+  ControllerParams p = test_params();
+  p.boot_to_manual = true;
+  p.slew_duty_per_s = 100;
+  p.stall_duty = 255;
+  p.sensors = 0;
+  return p;
+}
+
+// Tests the long-run tick rate with jittery loop timestamps (a fixed-rate loop stamped with micros(): each
+// step up to ±400 µs off its 2.5 ms or 3 ms slot): exactly one tick per control period elapsed since the
+// first step, i.e. the rate is 1/period, not lower; and control_tick_due() predicts every step's tick.
+TEST(Controller, ControlTickRateWithJitteryTimestamps) {
+  for (const uint32_t loop_us : {2500u, 3000u}) {
+    Controller c(tick_counting_params());
+    ControllerInputs in;
+    uint32_t lcg = 12345;
+    auto jitter = [&lcg]() {
+      lcg = lcg * 1103515245u + 12345u;
+      return static_cast<int32_t>((lcg >> 8) % 801u) - 400;  // −400..400 µs
+    };
+    const uint32_t t0 = 1000000;
+    in.now_us = t0;
+    c.step(in);  // initialises
+    in.now_us = t0 + loop_us;
+    c.step(in);  // BOOT → MANUAL, armed with the stick centred
+    ASSERT_EQ(c.mode(), Mode::kManual);
+    ASSERT_TRUE(c.manual_armed());
+    const uint32_t t1 = in.now_us;
+    in.throttle_adc = 1023;  // full forward: the command climbs one step per tick
+    int mispredicted = 0;
+    int16_t last = c.command(0);
+    for (uint32_t k = 2; k < 2 + 200000 / loop_us; ++k) {  // 200 ms: stays below 255 steps
+      in.now_us = static_cast<uint32_t>(static_cast<int32_t>(t0 + k * loop_us) + jitter());
+      const bool predicted = c.control_tick_due(in.now_us);
+      c.step(in);
+      mispredicted += predicted != (c.command(0) != last);
+      last = c.command(0);
+    }
+    const uint32_t tn = in.now_us;
+    const uint32_t period = 5000;
+    // Ticks are due at t0 + j·period; each runs at the first step at or after its due time.
+    const int expected = static_cast<int>((tn - t0) / period - (t1 - t0) / period);
+    EXPECT_EQ(c.command(0), expected) << "loop " << loop_us << " us";
+    EXPECT_EQ(mispredicted, 0) << "loop " << loop_us << " us";
+  }
+}
+
+// Tests the backlog cap: after a 40 ms stall of a 2.5 ms loop the controller ticks at the stall, once more
+// at the next step (the one catch-up tick), then every second step again — no burst of seven catch-ups.
+TEST(Controller, ControlTickBacklogCappedAfterStall) {
+  Controller c(tick_counting_params());
+  ControllerInputs in;
+  uint32_t t = 1000000;
+  in.now_us = t;
+  c.step(in);
+  in.now_us = t += 2500;
+  c.step(in);
+  in.throttle_adc = 1023;
+  for (int k = 0; k < 20; ++k) {
+    in.now_us = t += 2500;
+    c.step(in);
+  }
+  EXPECT_EQ(c.command(0), 10);  // 50 ms on schedule: 10 ticks
+  in.now_us = t += 40000;
+  EXPECT_TRUE(c.control_tick_due(in.now_us));
+  c.step(in);
+  const int16_t after_stall = c.command(0);
+  EXPECT_GT(after_stall, 10);
+  std::vector<int> ticked;
+  for (int k = 1; k <= 8; ++k) {
+    in.now_us = t += 2500;
+    const int16_t before = c.command(0);
+    c.step(in);
+    if (c.command(0) != before) ticked.push_back(k);
+  }
+  EXPECT_EQ(ticked, (std::vector<int>{1, 3, 5, 7}));
+}
+
+// ---------------------------------------------------------------------------------------------
 // Serial link
 
 // Tests that corrupt and malformed bytes are counted by class and that valid commands after them work;
@@ -888,6 +1056,124 @@ TEST(Controller, ConsoleModePrintsSketchLines) {
   ASSERT_FALSE(r.text.empty());
   EXPECT_EQ(r.text[0], '\0');
   EXPECT_FALSE(r.of_type(MsgType::kTelemetry).empty());
+}
+
+// Tests that the console lines of a whole revolution are exactly what core::format_console_line prints for
+// the stepper angles k·1.8° (the controller formats the integer wire angle itself; the two must agree).
+TEST(Controller, ConsoleLinesMatchFormatConsoleLine) {
+  ControllerParams p = test_params();
+  p.console_mode = true;
+  Rig r(p);
+  r.rotor = 199;  // the first step reaches the index
+  r.run_ms(20 * 203);
+  std::string expected;
+  for (int k = 0; k < 200; ++k) {
+    if (k % 50 == 7) continue;  // phase-fail points are not printed
+    char line[32];
+    ASSERT_GT(core::format_console_line(line, sizeof line, static_cast<float>(k) * 1.8f,
+                                        static_cast<uint16_t>(1000 + k)), 0);
+    expected += std::string(line) + "\r\n";
+  }
+  ASSERT_GE(r.text.size(), expected.size());
+  EXPECT_EQ(r.text.substr(0, expected.size()), expected);
+}
+
+// Tests odometry_increment() against the arc computed independently in double precision: a left turn
+// (both wheels forward, right faster), a pure rotation on the spot, a straight line and a reverse arc.
+TEST(Controller, OdometryIncrementIsTheArc) {
+  struct Case {
+    int32_t left, right;
+  };
+  for (const Case& k : {Case{100, 140}, Case{-60, 60}, Case{250, 250}, Case{-90, -30}, Case{3, 2}}) {
+    Controller c(test_params());
+    ControllerInputs in;
+    in.encoder_counts[0] = 1000;
+    in.encoder_counts[1] = -5000;
+    c.step(in);
+    in.now_us += 5000;
+    in.encoder_counts[0] += k.left;
+    in.encoder_counts[1] += k.right;
+    c.step(in);
+    const double dl = k.left * 2 * kPi / kCpr, dr = k.right * 2 * kPi / kCpr;
+    const double ds = 0.075 * (dl + dr) / 2, dpsi = 0.075 * (dr - dl) / 0.24;
+    const double x = dpsi == 0 ? ds : ds * std::sin(dpsi) / dpsi;
+    const double y = dpsi == 0 ? 0 : ds * (1 - std::cos(dpsi)) / dpsi;
+    const core::Pose2 inc = c.odometry_increment();
+    EXPECT_NEAR(inc.x_m, x, 1e-6) << k.left << " " << k.right;
+    EXPECT_NEAR(inc.y_m, y, 1e-6) << k.left << " " << k.right;
+    EXPECT_NEAR(inc.yaw_rad, dpsi, 1e-6) << k.left << " " << k.right;
+  }
+}
+
+// Tests console mode switched on at run time (the typed `console` command): the scan starts as at
+// power-up, points come out as text lines and no frames; the typed text is not counted as a malformed
+// frame; switching back gives frames again, and the companion's next commands decode without any error or
+// sequence gap.
+TEST(Controller, ConsoleAtRunTimeStartsScan) {
+  Rig r;
+  r.run_ms(100);
+  EXPECT_FALSE(r.c.console());
+  EXPECT_FALSE(r.c.scanning());
+  const std::string typed = "console\n";
+  r.send_raw(std::vector<uint8_t>(typed.begin(), typed.end()));
+  r.c.set_console(true);
+  EXPECT_TRUE(r.c.console());
+  EXPECT_TRUE(r.c.scanning());
+  const size_t frames_before = r.up.size();
+  r.text.clear();
+  r.rotor = 195;
+  r.run_ms(400);  // 20 ms per step: about 20 points
+  EXPECT_EQ(r.up.size(), frames_before);
+  // The first points count from the start of the scan, the index (rotor 0) resets the angle.
+  EXPECT_EQ(r.text.rfind("0.0,1196,\r\n1.8,1197,\r\n3.6,1198,\r\n5.4,1199,\r\n0.0,1000,\r\n1.8,1001,\r\n", 0), 0u)
+      << r.text;
+  EXPECT_EQ(r.text.find('\0'), std::string::npos);
+  const std::string back = "binary\n";
+  r.send_raw(std::vector<uint8_t>(back.begin(), back.end()));
+  r.c.set_console(false);
+  EXPECT_FALSE(r.c.console());
+  EXPECT_TRUE(r.c.scanning());  // the scan keeps running in binary mode
+  r.mode(Mode::kAuto);
+  r.run_ms(200, true);
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  EXPECT_EQ(r.last_ack(MsgType::kSetMode), 0);
+  EXPECT_FALSE(r.of_type(MsgType::kScanBatch).empty());
+  const core::proto::DecoderCounters& rx = r.c.rx_counters();
+  EXPECT_EQ(rx.truncated + rx.crc_errors + rx.oversized + rx.unknown_type + rx.bad_version + rx.bad_length, 0);
+  EXPECT_EQ(rx.seq_gaps, 0);
+}
+
+// Tests that set_console(true) with invalid parameters switches the output but starts no scan (nothing
+// moves while the configuration is bad).
+TEST(Controller, ConsoleWithInvalidParamsDoesNotScan) {
+  ControllerParams p = test_params();
+  p.supply_voltage_v = 0;
+  Controller c(p);
+  c.set_console(true);
+  EXPECT_TRUE(c.console());
+  EXPECT_FALSE(c.scanning());
+}
+
+// Tests the reset cause in binary mode: the MCUSR bits given to set_reset_flags reach every Telemetry
+// (reset_flags), bits above WDRF are dropped, and the default is 0 (unknown).
+TEST(Controller, ResetFlagsInTelemetry) {
+  {
+    Rig r;
+    r.run_ms(100);
+    ASSERT_FALSE(r.of_type(MsgType::kTelemetry).empty());
+    EXPECT_EQ(r.of_type(MsgType::kTelemetry).back().telemetry.reset_flags, 0);
+  }
+  Rig r;
+  r.c.set_reset_flags(0xF0 | core::proto::kResetWatchdog | core::proto::kResetPowerOn);
+  EXPECT_EQ(r.c.reset_flags(), core::proto::kResetWatchdog | core::proto::kResetPowerOn);
+  r.run_ms(200);
+  const std::vector<Message> tel = r.of_type(MsgType::kTelemetry);
+  ASSERT_GE(tel.size(), 3u);
+  for (const Message& m : tel) EXPECT_EQ(m.telemetry.reset_flags, 0x09);
+  // The boot FaultEvent still announces the reset itself.
+  const std::vector<Message> ev = r.of_type(MsgType::kFaultEvent);
+  ASSERT_FALSE(ev.empty());
+  EXPECT_TRUE(ev.front().fault_event.raised & core::kFaultReset);
 }
 
 // Tests the RAM budget on the host build (the AVR size is reported by scripts/controller-avr-size).

@@ -63,9 +63,32 @@ TEST(Crc, DetectsEverySingleBitFlip) {
   }
 }
 
+// Tests the one-byte update exhaustively: from every 16-bit state, every byte gives the state the bit-by-bit
+// shift register reaches (so any data, from any starting value, gives the reference CRC).
+TEST(Crc, UpdateMatchesShiftRegisterForEveryStateAndByte) {
+  int mismatches = 0;
+  for (uint32_t state = 0; state <= 0xFFFF; ++state) {
+    for (uint32_t byte = 0; byte <= 0xFF; ++byte) {
+      uint16_t ref = static_cast<uint16_t>(state ^ (byte << 8));
+      for (int bit = 0; bit < 8; ++bit) {
+        ref = (ref & 0x8000) ? static_cast<uint16_t>((ref << 1) ^ 0x1021) : static_cast<uint16_t>(ref << 1);
+      }
+      mismatches += core::crc16_ccitt_update(static_cast<uint16_t>(state), static_cast<uint8_t>(byte)) != ref;
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+}
+
 // Tests that the byte-at-a-time form equals the bit-by-bit shift register on arbitrary data.
 RC_GTEST_PROP(Crc, MatchesBitwiseReference, (const std::vector<uint8_t>& data)) {
   RC_ASSERT(core::crc16_ccitt(data.data(), data.size()) == crc_bitwise(data));
+}
+
+// Tests that a CRC continued from any intermediate value equals the byte-by-byte update chain.
+RC_GTEST_PROP(Crc, ContinuedEqualsUpdateChain, (const std::vector<uint8_t>& data, uint16_t start)) {
+  uint16_t chain = start;
+  for (uint8_t b : data) chain = core::crc16_ccitt_update(chain, b);
+  RC_ASSERT(core::crc16_ccitt(data.data(), data.size(), start) == chain);
 }
 
 }  // namespace

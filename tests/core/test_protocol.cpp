@@ -7,6 +7,7 @@
 
 #include <rapidcheck/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <random>
 #include <vector>
@@ -20,6 +21,9 @@ using core::proto::DecodeStatus;
 using core::proto::Message;
 using core::proto::MsgType;
 using Bytes = std::vector<uint8_t>;
+
+// The version byte docs/protocol.md specifies (the raw frames below are built by hand with it).
+constexpr uint8_t kV = 2;
 
 Bytes frame_of(const Message& m) {
   Bytes out(core::proto::kMaxWireBytes);
@@ -106,6 +110,7 @@ core::proto::Telemetry sample_telemetry() {
   t.loop_exec_us_max = 812;
   t.rx = core::proto::DecoderCounters{60000, 1, 2, 3, 4, 5, 6, 7};
   t.tx_dropped = 0xBEEF;
+  t.reset_flags = 0x0C;
   return t;
 }
 
@@ -210,6 +215,7 @@ void expect_same(const Message& a, const Message& b) {
       EXPECT_EQ(x.rx.bad_length, y.rx.bad_length);
       EXPECT_EQ(x.rx.seq_gaps, y.rx.seq_gaps);
       EXPECT_EQ(x.tx_dropped, y.tx_dropped);
+      EXPECT_EQ(x.reset_flags, y.reset_flags);
       break;
     }
     case MsgType::kScanBatch:
@@ -246,7 +252,7 @@ TEST(Protocol, FrameLayoutByHand) {
   m.set_wheel_speeds = {0x1234, -2};
   const Bytes wire = frame_of(m);
   const Bytes payload = unwire(wire);
-  const Bytes expected_head = {0x01, 0x01, 0x07, 0x34, 0x12, 0xFE, 0xFF};
+  const Bytes expected_head = {kV, 0x01, 0x07, 0x34, 0x12, 0xFE, 0xFF};
   ASSERT_EQ(payload.size(), expected_head.size() + 2);
   EXPECT_EQ(Bytes(payload.begin(), payload.begin() + 7), expected_head);
   const uint16_t crc = core::crc16_ccitt(expected_head.data(), expected_head.size());
@@ -258,12 +264,25 @@ TEST(Protocol, FrameLayoutByHand) {
   EXPECT_EQ(wire, raw_frame(expected_head));
 }
 
+// Tests the worked examples of docs/protocol.md byte for byte (CRCs checked with an independent bit-by-bit
+// CRC-16/CCITT-FALSE: 0x10BA, 0x3E9D, 0x782C).
+TEST(Protocol, DocsWorkedExamples) {
+  Message m = make(MsgType::kSetMode, 0);
+  m.set_mode.mode = 2;
+  EXPECT_EQ(frame_of(m), (Bytes{0x03, 0x02, 0x03, 0x04, 0x02, 0xBA, 0x10, 0x00}));
+  EXPECT_EQ(frame_of(make(MsgType::kHeartbeat, 5)), (Bytes{0x06, 0x02, 0x04, 0x05, 0x9D, 0x3E, 0x00}));
+  m = make(MsgType::kSetWheelSpeeds, 1);
+  m.set_wheel_speeds = {1000, 1200};
+  EXPECT_EQ(frame_of(m), (Bytes{0x0A, 0x02, 0x01, 0x01, 0xE8, 0x03, 0xB0, 0x04, 0x2C, 0x78, 0x00}));
+}
+
 // Tests the Telemetry body offsets documented in docs/protocol.md (payload offset = body offset + 3).
 TEST(Protocol, TelemetryOffsetsMatchTheDocs) {
   Message m = make(MsgType::kTelemetry, 0);
   m.telemetry = sample_telemetry();
   const Bytes p = unwire(frame_of(m));
-  ASSERT_EQ(p.size(), 3u + 82u + 2u);
+  ASSERT_EQ(p.size(), 3u + 83u + 2u);
+  EXPECT_EQ(p[0], kV);
   auto u16 = [&](size_t body_off) { return static_cast<uint16_t>(p[3 + body_off] | (p[4 + body_off] << 8)); };
   auto u32 = [&](size_t body_off) {
     return static_cast<uint32_t>(u16(body_off)) | (static_cast<uint32_t>(u16(body_off + 2)) << 16);
@@ -291,6 +310,23 @@ TEST(Protocol, TelemetryOffsetsMatchTheDocs) {
   EXPECT_EQ(u16(64), 60000);
   EXPECT_EQ(u16(78), 7);
   EXPECT_EQ(u16(80), 0xBEEF);
+  EXPECT_EQ(p[3 + 82], 0x0C);  // reset_flags (version 2): watchdog | brown-out
+}
+
+// Tests the version rule of docs/protocol.md: frames carry version 2, and a version-1 Telemetry (the old
+// 82-byte body, good CRC) is dropped as bad_version, not misread with the new layout.
+TEST(Protocol, VersionTwoOnlyOldTelemetryRefused) {
+  EXPECT_EQ(core::proto::kProtocolVersion, 2);
+  Message m = make(MsgType::kTelemetry, 0);
+  m.telemetry = sample_telemetry();
+  Bytes old = unwire(frame_of(m));
+  ASSERT_EQ(old.size(), 3u + 83u + 2u);
+  old.resize(3 + 82);  // payload of version 1: header + 82-byte body
+  old[0] = 1;
+  core::proto::HostDecoder d;
+  EXPECT_TRUE(feed_all(d, raw_frame(old)).empty());
+  EXPECT_EQ(d.counters().bad_version, 1);
+  EXPECT_EQ(d.counters().frames_ok, 0);
 }
 
 // Tests the ScanControl and ScanBatch layouts (step period first; 5-byte points after the count).
@@ -298,12 +334,12 @@ TEST(Protocol, ScanLayouts) {
   Message m = make(MsgType::kScanControl, 0);
   m.scan_control.run = 1;
   m.scan_control.step_period_ms = 0x0102;
-  EXPECT_EQ(unwire(frame_of(m)), unwire(raw_frame({1, 0x06, 0, 0x02, 0x01, 0x01})));
+  EXPECT_EQ(unwire(frame_of(m)), unwire(raw_frame({kV, 0x06, 0, 0x02, 0x01, 0x01})));
   m = make(MsgType::kScanBatch, 0);
   m.scan_batch.count = 2;
   m.scan_batch.points[0] = {0x0A0B, 0x0C0D, 0x0E};
   m.scan_batch.points[1] = {0x1A1B, 0x1C1D, 0x1E};
-  EXPECT_EQ(frame_of(m), raw_frame({1, 0x82, 0, 2, 0x0B, 0x0A, 0x0D, 0x0C, 0x0E, 0x1B, 0x1A, 0x1D, 0x1C, 0x1E}));
+  EXPECT_EQ(frame_of(m), raw_frame({kV, 0x82, 0, 2, 0x0B, 0x0A, 0x0D, 0x0C, 0x0E, 0x1B, 0x1A, 0x1D, 0x1C, 0x1E}));
 }
 
 // Tests that every message type survives encode → streaming decode unchanged.
@@ -372,26 +408,26 @@ TEST(Protocol, EveryErrorClassCounted) {
   // Truncated: complete COBS but shorter than header + CRC.
   EXPECT_EQ(feed({0x04, 0x01, 0x04, 0x01, 0x00}), DecodeStatus::kTruncated);
   // CRC.
-  EXPECT_EQ(feed(raw_frame({1, 0x04, 0}, true)), DecodeStatus::kCrcError);
+  EXPECT_EQ(feed(raw_frame({kV, 0x04, 0}, true)), DecodeStatus::kCrcError);
   // Oversized: a frame longer than the decoder's buffer (payload + CRC > kMaxFrameBytes).
   EXPECT_EQ(feed(raw_frame(Bytes(core::proto::kMaxFrameBytes - 1, 0x11))), DecodeStatus::kOversized);
   // Unknown type, good CRC.
-  EXPECT_EQ(feed(raw_frame({1, 0x55, 0})), DecodeStatus::kUnknownType);
-  // Wrong version, good CRC.
-  EXPECT_EQ(feed(raw_frame({2, 0x04, 0})), DecodeStatus::kBadVersion);
+  EXPECT_EQ(feed(raw_frame({kV, 0x55, 0})), DecodeStatus::kUnknownType);
+  // Wrong version, good CRC: the previous version 1 too.
+  EXPECT_EQ(feed(raw_frame({1, 0x04, 0})), DecodeStatus::kBadVersion);
   // Wrong length: SetMode with two body bytes; Heartbeat with one; ScanBatch count/length mismatch,
   // count 0, count 9, and no count at all.
-  EXPECT_EQ(feed(raw_frame({1, 0x03, 0, 1, 1})), DecodeStatus::kBadLength);
-  EXPECT_EQ(feed(raw_frame({1, 0x04, 0, 9})), DecodeStatus::kBadLength);
-  EXPECT_EQ(feed(raw_frame({1, 0x82, 0, 2, 1, 2, 3, 4, 5})), DecodeStatus::kBadLength);
-  EXPECT_EQ(feed(raw_frame({1, 0x82, 0, 0})), DecodeStatus::kBadLength);
-  Bytes nine = {1, 0x82, 0, 9};
+  EXPECT_EQ(feed(raw_frame({kV, 0x03, 0, 1, 1})), DecodeStatus::kBadLength);
+  EXPECT_EQ(feed(raw_frame({kV, 0x04, 0, 9})), DecodeStatus::kBadLength);
+  EXPECT_EQ(feed(raw_frame({kV, 0x82, 0, 2, 1, 2, 3, 4, 5})), DecodeStatus::kBadLength);
+  EXPECT_EQ(feed(raw_frame({kV, 0x82, 0, 0})), DecodeStatus::kBadLength);
+  Bytes nine = {kV, 0x82, 0, 9};
   for (int i = 0; i < 45; ++i) nine.push_back(1);
   EXPECT_EQ(feed(raw_frame(nine)), DecodeStatus::kBadLength);
-  EXPECT_EQ(feed(raw_frame({1, 0x82, 0})), DecodeStatus::kBadLength);
+  EXPECT_EQ(feed(raw_frame({kV, 0x82, 0})), DecodeStatus::kBadLength);
   EXPECT_TRUE(counters_equal(d.counters(), {0, 2, 1, 1, 1, 1, 6, 0}));
   // A good frame still decodes afterwards.
-  EXPECT_EQ(feed(raw_frame({1, 0x04, 0})), DecodeStatus::kMessage);
+  EXPECT_EQ(feed(raw_frame({kV, 0x04, 0})), DecodeStatus::kMessage);
   EXPECT_EQ(out.type, MsgType::kHeartbeat);
   EXPECT_EQ(d.counters().frames_ok, 1);
 }
@@ -510,6 +546,53 @@ TEST(Protocol, FixedPoint) {
   EXPECT_EQ(core::proto::to_fixed_i16(-400.0f, 100.0f), -32767);
   EXPECT_EQ(core::proto::to_fixed_i16(NAN, 100.0f), core::proto::kNotAvailableI16);
   EXPECT_EQ(core::proto::to_fixed_i16(INFINITY, 1.0f), core::proto::kNotAvailableI16);
+  EXPECT_EQ(core::proto::to_fixed_i16(-INFINITY, 1.0f), core::proto::kNotAvailableI16);
+  EXPECT_EQ(core::proto::to_fixed_i16(3e38f, 10.0f), core::proto::kNotAvailableI16);  // the product overflows
+}
+
+// Tests the rounding edges: the float just below a half rounds down (adding 0.5 in float would round it up
+// to the next integer), exact halves go away from zero, the saturation boundary, zeros and subnormals.
+TEST(Protocol, FixedPointEdges) {
+  const float below_half = std::nextafter(0.5f, 0.0f);  // 0.49999997
+  EXPECT_EQ(core::proto::to_fixed_i16(below_half, 1.0f), 0);
+  EXPECT_EQ(core::proto::to_fixed_i16(-below_half, 1.0f), 0);
+  EXPECT_EQ(core::proto::to_fixed_i16(std::nextafter(1.5f, 0.0f), 1.0f), 1);
+  EXPECT_EQ(core::proto::to_fixed_i16(2.5f, 1.0f), 3);
+  EXPECT_EQ(core::proto::to_fixed_i16(-2.5f, 1.0f), -3);
+  EXPECT_EQ(core::proto::to_fixed_i16(32766.5f, 1.0f), 32767);
+  EXPECT_EQ(core::proto::to_fixed_i16(std::nextafter(32766.5f, 0.0f), 1.0f), 32766);
+  EXPECT_EQ(core::proto::to_fixed_i16(-32766.4f, 1.0f), -32766);
+  EXPECT_EQ(core::proto::to_fixed_i16(32767.0f, 1.0f), 32767);
+  EXPECT_EQ(core::proto::to_fixed_i16(-1e9f, 1.0f), -32767);
+  EXPECT_EQ(core::proto::to_fixed_i16(0.0f, 1.0f), 0);
+  EXPECT_EQ(core::proto::to_fixed_i16(-0.0f, 1.0f), 0);
+  EXPECT_EQ(core::proto::to_fixed_i16(1e-45f, 1.0f), 0);  // subnormal
+}
+
+// Tests to_fixed_i16 on arbitrary floats against a double-precision reference: the float product,
+// rounded half away from zero (std::round), clamped to ±32767; non-finite → kNotAvailableI16.
+RC_GTEST_PROP(Protocol, FixedPointMatchesReference, (uint32_t bits, uint8_t scale_pick)) {
+  float x;
+  std::memcpy(&x, &bits, sizeof x);
+  const float scales[4] = {1.0f, 100.0f, 1000.0f, 0.001f};
+  const float scale = scales[scale_pick % 4];
+  const float v = x * scale;
+  int expected;
+  if (!std::isfinite(v)) {
+    expected = core::proto::kNotAvailableI16;
+  } else {
+    const double r = std::round(static_cast<double>(v));
+    expected = static_cast<int>(r > 32767.0 ? 32767.0 : (r < -32767.0 ? -32767.0 : r));
+  }
+  RC_ASSERT(static_cast<int>(core::proto::to_fixed_i16(x, scale)) == expected);
+}
+
+// Tests the same on values spread over the interesting range (random bits rarely land in ±32767).
+RC_GTEST_PROP(Protocol, FixedPointMatchesReferenceInRange, (int32_t whole, uint16_t frac)) {
+  const float x = static_cast<float>(whole % 40000) + static_cast<float>(frac) / 65536.0f;
+  const double r = std::round(static_cast<double>(x));
+  const int expected = static_cast<int>(r > 32767.0 ? 32767.0 : (r < -32767.0 ? -32767.0 : r));
+  RC_ASSERT(static_cast<int>(core::proto::to_fixed_i16(x, 1.0f)) == expected);
 }
 
 // Tests that any bytes fed to the decoder give a consistent count: each completed non-empty frame is
@@ -540,7 +623,7 @@ RC_GTEST_PROP(Protocol, RandomBodiesRoundTrip, ()) {
   RC_ASSERT(body > 0);
   const std::vector<uint8_t> raw = *rc::gen::container<std::vector<uint8_t>>(static_cast<size_t>(body),
                                                                              rc::gen::arbitrary<uint8_t>());
-  Bytes payload = {1, static_cast<uint8_t>(m.type), m.seq};
+  Bytes payload = {kV, static_cast<uint8_t>(m.type), m.seq};
   payload.insert(payload.end(), raw.begin(), raw.end());
   core::proto::HostDecoder d;
   const std::vector<Message> got = feed_all(d, raw_frame(payload));
