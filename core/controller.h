@@ -83,8 +83,10 @@ enum SensorBit : uint8_t {
 /// assumptions noted per field.
 struct ControllerParams {
   DriveGeometry geometry = DriveGeometry{0.075f, 0.24f};  ///< wheel radius R and track C (m), Table 1
-  /// Encoder counts per wheel revolution, all edges (-), ≥ 1. Assumed: 12 CPR behind 30:1 (sim default).
-  uint16_t encoder_counts_per_rev = 360;
+  /// Counts the firmware sees per wheel revolution (-), ≥ 1. The firmware decodes x2 (both edges of channel
+  /// A, firmware/encoders.h), so this is half the encoder's quadrature edges per wheel turn. Default: the
+  /// simulator's assumed encoder, 12 edges per motor turn behind 30:1 = 360 edges → 180 counts.
+  uint16_t encoder_counts_per_rev = 180;
   real supply_voltage_v = 12.0f;  ///< motor supply (V), > 0: PID volts → duty = V·255/supply
   /// Wheel-speed PID (output in V, error in rad/s): §4.4 gains, limits ±supply, derivative filter 20 ms.
   PidConfig pid = PidConfig{PidGains{0.5f, 0.1f, 0.05f}, -12.0f, 12.0f, 0.02f};

@@ -18,15 +18,15 @@ namespace {
 using hil_test::Track;
 
 // Flat ground; the encoder and gains settings every test here shares.
-//  - counts_per_rev = 720: firmware/encoders.h decodes x2 (both edges of channel A only), so 720
-//    quadrature edges per wheel turn give the 360 counts per turn core::ControllerParams assumes.
+//  - the encoder: the simulator's default 360 quadrature edges per wheel turn; firmware/encoders.h decodes
+//    x2 (both edges of channel A), giving the 180 counts per turn core::ControllerParams assumes.
 //  - send_gains: the companion sends the scenario's kp = 2, ki = 10 (sim/speed_loop.h's tuning for this
 //    drivetrain) with SetPidGains; with the paper's §4.4 gains the wheel speeds take ~40 s to settle.
 std::string base_toml(const std::string& name, double lateral_ratio = 1.0, const std::string& terrain = "") {
   return "[scenario]\nname = \"" + name + "\"\nduration_s = 10\nseed = 7\nlog_rate_hz = 50\n" +
          (terrain.empty() ? std::string("[terrain]\ntype = \"plane\"\nfriction_coeff = 0.8\n") : terrain) +
          "[friction]\nlateral_ratio = " + std::to_string(lateral_ratio) + "\n" +
-         "[sensors.encoder]\ncounts_per_rev = 720\n[sensors.scanner]\nenabled = false\n" +
+         "[sensors.scanner]\nenabled = false\n" +
          "[controller]\nsend_gains = true\n";
 }
 

@@ -276,7 +276,7 @@ TEST(CoreLoopController, RunsTheFirmwareBoardLayerInProcess) {
 TEST(CoreLoopController, DrivesTheSimulatedRover) {
   sim::Scenario sc = sim::load_scenario_text(
       "[scenario]\nname = \"core\"\nduration_s = 3\n[controller]\ntype = \"core\"\nsend_gains = true\n"
-      "[sensors.encoder]\ncounts_per_rev = 720\n[[drive]]\nduration_s = 3\nomega_left_radps = 8\nomega_right_radps = 8\n",
+      "[[drive]]\nduration_s = 3\nomega_left_radps = 8\nomega_right_radps = 8\n",
       "core.toml");
   EXPECT_EQ(sc.controller.loop, sim::ControllerLoop::kCore);
   sim::Simulation s(sc, 1);
