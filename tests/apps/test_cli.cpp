@@ -9,26 +9,12 @@
 #include <string>
 #include <sys/wait.h>
 
+#include "tests/support/cli_run.h"
+
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string out;
-};
-
-// Runs the CLI with arguments through the shell; stderr is folded into the output when asked.
-CliRun run(const std::string& args, bool with_stderr = false) {
-  const std::string cmd = std::string(GEOROVER_CLI) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  CliRun r{-1, {}};
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using georover_test::CliRun;
+using georover_test::run;
 
 // Tests that reproduce --json has the documented shape.
 TEST(Cli, ReproduceJsonShape) {
