@@ -120,7 +120,7 @@ TEST(HilFirmware, ManualJoystickForwardDrivesCentredStops) {
 // before the silence — and the robot then stands. Standing still within 0.6 s is not possible: dynamic
 // braking through the motor resistance decays the speed with a time constant of ~0.1 s, so from 0.6 m/s
 // it takes ~0.3 s more to fall below 2 cm/s.
-TEST(HilFirmware, SilentCompanionStopsTheRobotWithin600ms) {
+TEST(HilFirmware, SilentCompanionBrakesWithin600msThenStands) {
   HIL_REQUIRE_FIRMWARE(fw);
   HilRig rig(fw, base_toml("silence") + "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n");
   rig.run_to(2.0);
