@@ -55,6 +55,13 @@ int16_t round_scaled(real x, real scale) {
   return r == proto::kNotAvailableI16 ? 0 : r;
 }
 
+// 1 if x is negative (its sign bit), else 0; an integer test.
+uint8_t sign_bit(real x) {
+  uint32_t bits;
+  memcpy(&bits, &x, sizeof bits);
+  return static_cast<uint8_t>(bits >> 31);
+}
+
 uint16_t sat_u16(uint32_t x) { return x > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(x); }
 
 // Decimal digits of v at out (no terminator); returns their count (1..5).
@@ -106,7 +113,13 @@ ControllerParamError validate(const ControllerParams& p) {
   if (!positive_finite(p.max_wheel_speed_radps)) return E::kMaxWheelSpeed;
   if (p.control_period_us < 1000 || p.control_period_us > 50000) return E::kControlPeriod;
   if (!positive_finite(p.manual_max_speed_radps)) return E::kManualMaxSpeed;
-  if (p.command_timeout_ms < 1) return E::kCommandTimeout;
+  if (p.command_timeout_ms < 1 || p.link_slowdown_ms >= p.command_timeout_ms ||
+      !positive_finite(p.link_slowdown_radps2))
+    return E::kCommandTimeout;
+  if (!positive_finite(p.hold_release_mps) || !positive_finite(p.hold_release_radps) ||
+      !nonnegative_finite(p.hold_brake_min_radps) ||
+      p.hold_reverse_max_ms < 1)
+    return E::kHoldBrake;
   if (!positive_finite(p.tilt_limit_rad) || p.tilt_limit_rad >= 0.5f * kPi ||
       !nonnegative_finite(p.tilt_hysteresis_rad) || p.tilt_hysteresis_rad >= p.tilt_limit_rad)
     return E::kTilt;
@@ -126,6 +139,7 @@ Controller::Controller(const ControllerParams& params)
     : p_(params), param_error_(validate(params)), pid_{Pid(params.pid), Pid(params.pid)}, scan_(params.scan) {
   memset(&s_, 0, sizeof(s_));  // State is plain data; a loop is far smaller on the AVR than per-field stores
   s_.mode = Mode::kBoot;
+  s_.link_scale = 1;
   s_.step_period_ms = p_.scan_step_period_ms;
   s_.console = p_.console_mode;
   s_.telem_period_us = static_cast<uint32_t>(p_.telemetry_period_ms > 0 ? p_.telemetry_period_ms : 50) * 1000u;
@@ -186,6 +200,22 @@ GEOROVER_OUT_OF_LINE void Controller::set_condition(uint16_t bit, bool present) 
 }
 
 void Controller::enter_mode(Mode m) {
+  // Active braking: only from a driving mode, never on a tilt fault (then the motors go off at once). Both
+  // sides start it; the next control tick releases a side that is already slow. The sign of each side's
+  // speed now tells a reversal later (read from the float's sign bit: no float compare on the AVR).
+  const bool brake = m == Mode::kHold && (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) &&
+                     p_.hold_reverse_duty != 0 && !(s_.faults_active & kFaultTilt);
+  s_.active_brake = 0;
+  if (brake) {
+    for (uint8_t s = 0; s < 2; ++s)
+      if (abs_of(s_.speed_radps[s]) >= p_.hold_brake_min_radps) s_.active_brake |= static_cast<uint8_t>(1u << s);
+  }
+  s_.brake_imu = imu_usable();
+  s_.brake_v_mps = 0.5f * p_.geometry.wheel_radius_m * (s_.speed_radps[0] + s_.speed_radps[1]);
+  s_.brake_ax0_mps2 = s_.sensed.accel_mps2[0];
+  s_.brake_negative = static_cast<uint8_t>(sign_bit(brake_speed(0, s_.sensed.gyro_z_radps)) |
+                                           (sign_bit(brake_speed(1, s_.sensed.gyro_z_radps)) << 1));
+  s_.brake_since_ms = ms16();
   s_.mode = m;
   s_.manual_armed = false;
   s_.setpoint_radps[0] = s_.setpoint_radps[1] = 0;
@@ -193,6 +223,16 @@ void Controller::enter_mode(Mode m) {
   pid_[1].reset();
   if (m == Mode::kHold || m == Mode::kBoot) s_.cmd[0] = s_.cmd[1] = 0;
   s_.last_cmd_ms = ms16();
+}
+
+bool Controller::imu_usable() const {
+  return (p_.sensors & kSensorImu) && s_.sensed.imu_valid && !(s_.faults_active & (kFaultImuInvalid | kFaultImuStuck));
+}
+
+real Controller::brake_speed(uint8_t s, real gyro_z_radps) const {
+  if (!s_.brake_imu) return s_.speed_radps[s];
+  const real half_track_rate = 0.5f * p_.geometry.track_m * gyro_z_radps;  // REP 103: + yaw = right side faster
+  return s == 0 ? s_.brake_v_mps - half_track_rate : s_.brake_v_mps + half_track_rate;
 }
 
 bool Controller::joystick_centred(const ControllerInputs& in) const {
@@ -448,6 +488,7 @@ void Controller::check_sensors(const ControllerInputs& in) {
           if (since_ms(s_.tilt_since_ms) >= p_.tilt_persist_ms &&
               !(s_.faults_active & kFaultTilt)) {
             set_condition(kFaultTilt, true);
+            s_.active_brake = 0;  // tilted: no more reverse drive, the motors go off
             if (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) enter_mode(Mode::kHold);
           }
         } else {
@@ -498,13 +539,21 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
       target[1] = sc.right;
     }
   }
+  if (s_.mode != Mode::kAuto || p_.link_slowdown_ms == 0 || since_ms(s_.last_cmd_ms) < p_.link_slowdown_ms) {
+    s_.link_scale = 1;
+  } else if (s_.link_scale > 0) {
+    // Link silent: shrink both setpoints by one factor, the faster side at link_slowdown_radps2.
+    const real m = max_of(abs_of(s_.setpoint_radps[0]), abs_of(s_.setpoint_radps[1]));
+    s_.link_scale = m > 0 ? max_of(0.0f, s_.link_scale - p_.link_slowdown_radps2 * dt_s / m) : 0.0f;
+  }
   if (closed_loop()) {
     for (int s = 0; s < 2; ++s) {
-      if (s_.setpoint_radps[s] == 0) {
+      const real sp = s_.setpoint_radps[s] * s_.link_scale;
+      if (sp == 0) {
         pid_[s].reset();
         continue;
       }
-      const real volts = pid_[s].update(s_.setpoint_radps[s], s_.speed_radps[s], dt_s);
+      const real volts = pid_[s].update(sp, s_.speed_radps[s], dt_s);
       target[s] = static_cast<int16_t>(clamp_i32(round_scaled(volts, s_.duty_per_volt), -kCommandMax, kCommandMax));
     }
   }
@@ -516,14 +565,45 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
     max_step = round_scaled(static_cast<real>(p_.slew_duty_per_s), dt_s);
     if (max_step < 1) max_step = 1;
   }
+  if (s_.active_brake && s_.brake_imu) {
+    // Body speed through the braking: the forward specific force relative to its value at HOLD, integrated.
+    if (imu_usable()) {
+      s_.brake_v_mps += (in.accel_mps2[0] - s_.brake_ax0_mps2) * dt_s;
+    } else {
+      s_.brake_imu = false;  // the IMU failed meanwhile: the encoders decide (the signs stay those at HOLD)
+    }
+  }
   for (int s = 0; s < 2; ++s) {
     const uint16_t stall_bit = s == 0 ? kFaultStallLeft : kFaultStallRight;
     if (s_.faults_latched & stall_bit) {
+      s_.active_brake &= static_cast<uint8_t>(~(1u << s));
       s_.cmd[s] = 0;
       pid_[s].reset();
       continue;
     }
-    s_.cmd[s] = (s_.mode == Mode::kHold || s_.mode == Mode::kBoot) ? 0 : slew_limit(s_.cmd[s], target[s], max_step);
+    if (s_.active_brake & (1u << s)) {
+      // Full reverse against the motion (no slew limit: this is a stop), until slow, reversed or timed out.
+      const bool negative = s_.brake_negative & (1u << s);
+      const real u = brake_speed(static_cast<uint8_t>(s), in.gyro_z_radps);
+      const bool moving = (negative ? -u : u) > (s_.brake_imu ? p_.hold_release_mps : p_.hold_release_radps);
+      // The side's wheels turning backwards: they have lost grip (the rear pair, unloaded by the braking, spins
+      // back first) or the rover already reverses; more reverse torque would only wind them up, and they
+      // would drive the rover backwards once it stops.
+      const bool wheels_reversed = ((negative ? s_.speed_radps[s] : -s_.speed_radps[s]) > p_.hold_release_radps);
+      if (!moving || wheels_reversed || since_ms(s_.brake_since_ms) >= p_.hold_reverse_max_ms) {
+        s_.active_brake &= static_cast<uint8_t>(~(1u << s));
+        s_.cmd[s] = 0;
+      } else {
+        s_.cmd[s] = negative ? p_.hold_reverse_duty : static_cast<int16_t>(-p_.hold_reverse_duty);
+      }
+      continue;
+    }
+    // A stop (target 0) takes a braking command off at once: a command against the wheels' motion that the
+    // slew limit let fade would keep driving them on through zero (the rover backs up at the end of a stop).
+    const bool braking_cmd = s_.cmd[s] < 0 ? s_.speed_radps[s] > 0 : (s_.cmd[s] > 0 && s_.speed_radps[s] < 0);
+    s_.cmd[s] = (s_.mode == Mode::kHold || s_.mode == Mode::kBoot || (target[s] == 0 && braking_cmd))
+                    ? 0
+                    : slew_limit(s_.cmd[s], target[s], max_step);
     // Stall: a high command while the encoder moves fewer than stall_min_counts for stall_time_ms.
     const int16_t mag = s_.cmd[s] < 0 ? static_cast<int16_t>(-s_.cmd[s]) : s_.cmd[s];
     if (mag < p_.stall_duty) {
@@ -640,6 +720,8 @@ uint8_t Controller::status_bits() const {
   if (s_.console) s |= kStatusConsole;
   if (closed_loop()) s |= kStatusClosedLoop;
   if (out_.loop_ok) s |= kStatusLoopOk;
+  if (s_.active_brake) s |= kStatusActiveBraking;
+  if (s_.link_scale < 1 && s_.mode == Mode::kAuto) s |= kStatusLinkSlowdown;
   return s;
 }
 
@@ -657,7 +739,7 @@ void Controller::build_telemetry(Message& m) {
   t.time_ms = s_.time_ms;
   for (int s = 0; s < 2; ++s) {
     t.wheel_speed_crad_s[s] = proto::to_fixed_i16(s_.speed_radps[s], 100.0f);
-    t.wheel_setpoint_crad_s[s] = cl ? proto::to_fixed_i16(s_.setpoint_radps[s], 100.0f) : 0;
+    t.wheel_setpoint_crad_s[s] = cl ? proto::to_fixed_i16(s_.setpoint_radps[s] * s_.link_scale, 100.0f) : 0;
     t.duty[s] = bridge_signed_duty(s == 0 ? out_.left : out_.right);
     t.current_ma[s] = in.current_ma[s];
     t.encoder_counts[s] = in.encoder_counts[s];

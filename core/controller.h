@@ -26,7 +26,8 @@
 /// Modes (proto::Mode): BOOT (after reset: motors coast, waits for SetMode), MANUAL (the paper's joystick,
 /// open-loop duty by default, see ControllerParams::manual_closed_loop; armed only once the stick has been
 /// seen centred), AUTO (wheel-speed or (v, ω) setpoints over serial, closed-loop PID per side; 500 ms
-/// without a valid command → HOLD), HOLD (both bridges brake).
+/// without a valid command → HOLD), HOLD (a still-turning side is first braked with reverse voltage, see
+/// ControllerParams::hold_reverse_duty; then both bridges brake).
 ///
 /// Closed loop: per side, speed from encoder count differences over the control period, low-pass filtered,
 /// core::Pid in volts at control_period_us (≥ 200 Hz by default), volts → duty (·255/supply), slew limit,
@@ -70,6 +71,8 @@ enum StatusBit : uint8_t {
   kStatusConsole = 1u << 2,      ///< console (text) output instead of binary frames
   kStatusClosedLoop = 1u << 3,   ///< the wheels are under PID speed control now
   kStatusLoopOk = 1u << 4,       ///< the last step was healthy (loop_ok)
+  kStatusActiveBraking = 1u << 5, ///< HOLD: a side is being braked with reverse voltage
+  kStatusLinkSlowdown = 1u << 6,  ///< AUTO: no command for link_slowdown_ms, slowing down before the timeout
 };
 
 /// Sensors fitted (ControllerParams::sensors): only fitted sensors raise faults.
@@ -104,6 +107,29 @@ struct ControllerParams {
   /// e.g. the paper's Serial Monitor set-up). false: BOOT waits for SetMode.
   bool boot_to_manual = false;
   uint16_t command_timeout_ms = 500;     ///< AUTO link timeout (ms), ≥ 1
+  /// AUTO without a valid command for this long (ms) starts slowing down before the timeout: both setpoints
+  /// shrink by one factor (the path's curvature holds) so that the faster side decelerates at
+  /// link_slowdown_radps2; at zero the bridges brake; any valid command restores the commanded setpoints.
+  /// With the defaults a rover at ≤ 0.6 m/s is at rest when HOLD comes. 0 = off; else < command_timeout_ms.
+  uint16_t link_slowdown_ms = 250;
+  real link_slowdown_radps2 = 40.0f;     ///< its wheel deceleration (rad/s²), > 0 (3 m/s² at R = 0.075 m)
+  /// Active braking when HOLD is entered from AUTO or MANUAL (command timeout, SetMode HOLD) while the
+  /// robot moves: each side is driven against its motion at hold_reverse_duty (no slew limit) until its
+  /// ground speed has fallen to hold_release_mps, then shorted (dynamic braking) like the rest of HOLD.
+  /// Shorting alone brakes with a torque ∝ speed, so the last cm/s take longest (~0.4 s from 0.6 m/s in the
+  /// simulator); reverse voltage brakes at the friction limit. The side's ground speed is the body speed at
+  /// HOLD (from the wheels) integrated with the IMU's forward acceleration since (relative to its reading at
+  /// HOLD, which removes the slope's g·sin θ), minus/plus half the track times the gyro's yaw rate — not the
+  /// encoders, which under hard braking read slipping wheels (the unloaded rear wheels spin backwards while
+  /// the rover still slides forward). Without a valid IMU the encoder speed is used (release at
+  /// hold_release_radps, i.e. also when the side's wheels turn backwards). Reverse driving ends after
+  /// hold_reverse_max_ms in any case. No active braking after a tilt fault (the motors go off at once) or
+  /// for a stalled side (it coasts).
+  uint8_t hold_reverse_duty = 255;       ///< reverse |duty| of the active braking (duty), 0 = shorting only
+  real hold_brake_min_radps = 2.0f;      ///< a side slower than this at HOLD is only shorted (rad/s), ≥ 0
+  real hold_release_mps = 0.02f;         ///< IMU estimate: a side slower than this is shorted (m/s), > 0
+  real hold_release_radps = 0.5f;        ///< encoders (no IMU): a side slower than this is shorted (rad/s), > 0
+  uint16_t hold_reverse_max_ms = 300;    ///< active braking ends after this long at the latest (ms), ≥ 1
   real tilt_limit_rad = 0.5235988f;      ///< inclination that stops the robot (rad), (0, π/2); 30°
   real tilt_hysteresis_rad = 0.0872665f; ///< the tilt condition clears below limit − this (rad), ≥ 0; 5°
   uint16_t tilt_persist_ms = 100;        ///< the inclination must exceed the limit this long (ms) (bumps)
@@ -140,6 +166,7 @@ enum class ControllerParamError : uint8_t {
   kControlPeriod,
   kManualMaxSpeed,
   kCommandTimeout,
+  kHoldBrake,
   kTilt,
   kStall,
   kEncoderMax,
@@ -241,10 +268,14 @@ class Controller {
   uint8_t reset_flags() const { return s_.reset_flags; }
   /// Filtered measured wheel speed of side 0 (left) or 1 (right) (rad/s).
   real wheel_speed_radps(uint8_t side) const { return s_.speed_radps[side & 1u]; }
-  /// Wheel-speed setpoint of a side (rad/s); 0 outside closed-loop driving.
+  /// Wheel-speed setpoint of a side as commanded (rad/s); 0 outside closed-loop driving.
   real setpoint_radps(uint8_t side) const { return s_.setpoint_radps[side & 1u]; }
+  /// Factor the link slowdown applies to the setpoints (1 = none, 0 = stopped).
+  real link_scale() const { return s_.link_scale; }
   /// Applied signed command of a side (−255..255).
   int16_t command(uint8_t side) const { return s_.cmd[side & 1u]; }
+  /// True while side 0 (left) or 1 (right) is braked with reverse voltage after entering HOLD.
+  bool active_braking(uint8_t side) const { return (s_.active_brake >> (side & 1u)) & 1u; }
   const proto::DecoderCounters& rx_counters() const { return decoder_.counters(); }
   const ControllerOutputs& outputs() const { return out_; }
   ControllerParamError param_error() const { return param_error_; }
@@ -264,6 +295,9 @@ class Controller {
   void set_wheel_setpoints(real left_radps, real right_radps);
   void raise_event(uint16_t bits);
   void set_condition(uint16_t bit, bool present);
+  bool imu_usable() const;
+  /// Speed the active braking watches for side s: ground speed from the IMU estimate (m/s) or wheel speed.
+  real brake_speed(uint8_t s, real gyro_z_radps) const;
   void check_sensors(const ControllerInputs& in);
   /// The low 16 bits of time_ms: timers below are 16-bit (intervals up to 65 s; half the AVR code of 32-bit).
   uint16_t ms16() const { return static_cast<uint16_t>(s_.time_ms); }
@@ -320,7 +354,14 @@ class Controller {
     bool manual_armed;
     uint16_t last_cmd_ms;
     real setpoint_radps[2];
+    real link_scale;          // factor on the setpoints: 1, falling to 0 while the link is silent (AUTO)
     int16_t cmd[2];
+    uint8_t active_brake;     // bit s: side s is braked with reverse voltage (HOLD just entered)
+    uint8_t brake_negative;   // bit s: side s moved backwards when the active braking began
+    bool brake_imu;           // the braking follows the IMU's speed estimate (else the encoders)
+    uint16_t brake_since_ms;
+    real brake_v_mps;         // body forward speed estimate during the braking
+    real brake_ax0_mps2;      // the IMU's forward specific force when it began
     // Wheels.
     int32_t last_counts[2];
     real speed_radps[2];

@@ -153,6 +153,8 @@ void ScriptedCompanion::tick(double t_s, const DriveSegment* seg, std::vector<ui
   setpoint_[0] = setpoint_[1] = 0;
   if (seg && seg->kind == DriveSegment::Kind::kJoystick) {
     want = Mode::kManual;
+  } else if (seg && seg->kind == DriveSegment::Kind::kHold) {
+    want = Mode::kHold;  // "stop with brakes on": the robot's HOLD (active braking, then shorted motors)
   } else if (seg && seg->kind == DriveSegment::Kind::kWheelSpeeds) {
     setpoint_[0] = seg->omega_left_radps;
     setpoint_[1] = seg->omega_right_radps;

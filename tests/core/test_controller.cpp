@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -332,6 +333,14 @@ TEST(Controller, ValidateFloatEdges) {
        E::kTilt},
       {"encoder_max_radps", [](ControllerParams& p) -> float& { return p.encoder_max_radps; }, kPositive,
        E::kEncoderMax},
+      {"link_slowdown_radps2", [](ControllerParams& p) -> float& { return p.link_slowdown_radps2; }, kPositive,
+       E::kCommandTimeout},
+      {"hold_brake_min_radps", [](ControllerParams& p) -> float& { return p.hold_brake_min_radps; }, kNonNegative,
+       E::kHoldBrake},
+      {"hold_release_mps", [](ControllerParams& p) -> float& { return p.hold_release_mps; }, kPositive,
+       E::kHoldBrake},
+      {"hold_release_radps", [](ControllerParams& p) -> float& { return p.hold_release_radps; }, kPositive,
+       E::kHoldBrake},
   };
   const float nan = std::nanf(""), inf = INFINITY, tiny = std::nextafter(0.0f, 1.0f);
   for (const Case& c : cases) {
@@ -473,24 +482,216 @@ TEST(Controller, HeartbeatTimeoutHoldsWithin500ms) {
   EXPECT_EQ(r.c.mode(), Mode::kAuto);
 }
 
-// Tests that HOLD brakes both sides at once and refuses setpoints.
-TEST(Controller, HoldBrakes) {
+// Steps the rig with its accelerometer showing the wheels' mean acceleration (the rig's wheels are the
+// body: no slip), for ms milliseconds; returns the smallest left wheel speed seen and counts the steps with
+// each bridge mode on the left.
+struct BrakeTrace {
+  double min_omega = 1e9;
+  int reverse_steps = 0, brake_steps = 0, forward_steps = 0;
+  double first_brake_s = -1;
+};
+BrakeTrace run_with_imu(Rig& r, int ms, double wheel_radius_m = 0.075) {
+  BrakeTrace t;
+  for (int i = 0; i < ms * 1000 / kLoopUs; ++i) {
+    const double w0 = 0.5 * (r.omega[0] + r.omega[1]);
+    r.step();
+    const double w1 = 0.5 * (r.omega[0] + r.omega[1]);
+    r.accel[0] = static_cast<float>(wheel_radius_m * (w1 - w0) / (kLoopUs * 1e-6));
+    t.min_omega = std::min(t.min_omega, r.omega[0]);
+    switch (r.out.left.mode) {
+      case core::BridgeMode::kReverse: ++t.reverse_steps; break;
+      case core::BridgeMode::kForward: ++t.forward_steps; break;
+      case core::BridgeMode::kBrake:
+        ++t.brake_steps;
+        if (t.first_brake_s < 0 && t.reverse_steps > 0) t.first_brake_s = r.time_s();
+        break;
+      default: break;
+    }
+  }
+  r.accel[0] = 0;
+  return t;
+}
+
+// Tests HOLD at speed: each side is driven full reverse (IN1 LOW, IN2 255, no slew), the status shows the
+// active braking, the IMU's speed estimate ends it as the wheels reach rest, then both bridges brake (short);
+// the wheels stop without turning backwards, much sooner than shorting alone; setpoints are refused.
+TEST(Controller, HoldAtSpeedBrakesActivelyThenShorts) {
+  double stop_s[2] = {0, 0};
+  for (int variant = 0; variant < 2; ++variant) {
+    ControllerParams p = test_params();
+    // The rig's wheels follow the voltage with τ = 0.1 s and no body inertia: full reverse would swing them
+    // by 5 rad/s per 5 ms tick. At duty 40 (1.9 V) a tick changes them by ≤ 1.3 rad/s.
+    p.hold_reverse_duty = variant == 1 ? 0 : 40;  // variant 1: shorting only
+    Rig r(p);
+    r.mode(Mode::kAuto);
+    r.wheels(10, 10);
+    r.run_ms(800, true);
+    ASSERT_GT(r.omega[0], 9.0);
+    r.mode(Mode::kHold);
+    const double t0 = r.time_s();
+    r.step();
+    if (variant == 0) {
+      EXPECT_TRUE(r.c.active_braking(0) && r.c.active_braking(1));
+      EXPECT_EQ(r.out.left.mode, core::BridgeMode::kReverse);
+      EXPECT_EQ(r.out.left.in1_duty, 0);
+      EXPECT_EQ(r.out.left.in2_duty, 40);
+      EXPECT_EQ(r.out.right.mode, core::BridgeMode::kReverse);
+    } else {
+      EXPECT_FALSE(r.c.active_braking(0));
+      EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+    }
+    const size_t telemetry_before = r.of_type(MsgType::kTelemetry).size();
+    const BrakeTrace tr = run_with_imu(r, 1000);
+    bool status_seen = false;
+    const std::vector<Message> tm = r.of_type(MsgType::kTelemetry);
+    for (size_t i = telemetry_before; i < tm.size(); ++i) status_seen |= (tm[i].telemetry.status & core::kStatusActiveBraking) != 0;
+    EXPECT_EQ(status_seen, variant == 0);
+    EXPECT_EQ(tr.forward_steps, 0);
+    if (variant == 0) {
+      EXPECT_GT(tr.first_brake_s, 0) << "never shorted after the reverse drive";
+      EXPECT_LT(tr.first_brake_s - t0, 0.3);
+    }
+    EXPECT_GT(tr.min_omega, -1.5) << "the braking drove the wheels backwards";
+    EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+    EXPECT_EQ(r.out.right.mode, core::BridgeMode::kBrake);
+    EXPECT_FALSE(r.c.active_braking(0) || r.c.active_braking(1));
+    EXPECT_NEAR(r.omega[0], 0.0, 0.1);
+    // How long to 0.2 rad/s: replay, timing it.
+    Rig q(p);
+    q.mode(Mode::kAuto);
+    q.wheels(10, 10);
+    q.run_ms(800, true);
+    q.mode(Mode::kHold);
+    const double q0 = q.time_s();
+    while (q.omega[0] > 0.2 && q.time_s() < q0 + 2) run_with_imu(q, 5);
+    stop_s[variant] = q.time_s() - q0;
+    r.wheels(10, 10);
+    r.run_ms(100);
+    EXPECT_EQ(r.last_ack(MsgType::kSetWheelSpeeds), static_cast<int>(core::proto::AckResult::kRefused));
+    EXPECT_EQ(r.c.mode(), Mode::kHold);
+  }
+  std::printf("10 rad/s to 0.2 rad/s: %.3f s with active braking, %.3f s shorting only\n", stop_s[0], stop_s[1]);
+  EXPECT_LT(stop_s[0], 0.5 * stop_s[1]);
+}
+
+// Tests the encoder fallback: with the IMU invalid the active braking ends when the side's wheel speed has
+// fallen to hold_release_radps, and HOLD entered slower than hold_brake_min_radps only shorts.
+TEST(Controller, HoldBrakingWithoutImuFollowsTheEncoders) {
   Rig r;
   r.mode(Mode::kAuto);
   r.wheels(10, 10);
   r.run_ms(800, true);
-  ASSERT_GT(r.omega[0], 5.0);
+  r.in.imu_valid = false;
+  r.run_ms(20, true);
   r.mode(Mode::kHold);
   r.step();
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kReverse);
+  BrakeTrace tr;
+  while (r.c.active_braking(0) && tr.reverse_steps < 100) {
+    tr.reverse_steps++;
+    r.step();
+  }
+  EXPECT_LT(tr.reverse_steps, 100);
+  EXPECT_LT(r.c.wheel_speed_radps(0), r.c.params().hold_release_radps + 0.01f);
   EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
-  EXPECT_EQ(r.out.left.in1_duty, 255);
-  EXPECT_EQ(r.out.left.in2_duty, 255);
-  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kBrake);
-  r.wheels(10, 10);
   r.run_ms(500);
-  EXPECT_EQ(r.last_ack(MsgType::kSetWheelSpeeds), static_cast<int>(core::proto::AckResult::kRefused));
-  EXPECT_NEAR(r.omega[0], 0.0, 0.1);
+  EXPECT_NEAR(r.omega[0], 0.0, 0.2);
+  // Slow: shorting only.
+  r.mode(Mode::kAuto);
+  r.wheels(1.5, 1.5);
+  r.run_ms(800, true);
+  r.mode(Mode::kHold);
+  r.step();
+  EXPECT_FALSE(r.c.active_braking(0) || r.c.active_braking(1));
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+}
+
+// Tests that a tilt fault at speed never brakes actively (reverse drive on a tipping robot): the bridges go
+// straight to brake.
+TEST(Controller, TiltHoldNeverDrivesInReverse) {
+  Rig r;
+  r.mode(Mode::kAuto);
+  r.wheels(10, 10);
+  r.run_ms(800, true);
+  r.accel[0] = 9.80665f * 0.6f;  // 37° pitch
+  r.accel[2] = 9.80665f * 0.8f;
+  int reverse = 0;
+  for (int i = 0; i < 100; ++i) {
+    if (i % 20 == 0) r.heartbeat();
+    r.step();
+    reverse += r.out.left.mode == core::BridgeMode::kReverse || r.out.right.mode == core::BridgeMode::kReverse;
+  }
   EXPECT_EQ(r.c.mode(), Mode::kHold);
+  EXPECT_TRUE(r.c.faults_latched() & core::kFaultTilt);
+  EXPECT_EQ(reverse, 0);
+  EXPECT_FALSE(r.c.active_braking(0) || r.c.active_braking(1));
+}
+
+// Tests the link slowdown: link_slowdown_ms (250 ms) after the last command both setpoints start shrinking
+// by one factor (the turn's ratio holds), the faster side at link_slowdown_radps2; the status shows it;
+// a command (even a heartbeat) restores the commanded setpoints; silence to the end stops the wheels
+// before the 500 ms timeout's HOLD.
+TEST(Controller, LinkSlowdownBeforeTheTimeout) {
+  Rig r;
+  const ControllerParams& p = r.c.params();
+  r.mode(Mode::kAuto);
+  r.wheels(4, 8);
+  r.run_ms(1000, true);
+  r.heartbeat();
+  const double t0 = r.time_s();
+  while (r.time_s() < t0 + p.link_slowdown_ms * 1e-3 - 0.006) r.step();
+  EXPECT_EQ(r.c.link_scale(), 1.0f);
+  // 100 ms into the slowdown the faster side's setpoint has lost 40 rad/s² · 0.1 s = 4 rad/s of 8.
+  while (r.time_s() < t0 + p.link_slowdown_ms * 1e-3 + 0.1) r.step();
+  const double expected = 1.0 - p.link_slowdown_radps2 * 0.1 / 8.0;
+  EXPECT_NEAR(r.c.link_scale(), expected, 0.03);
+  r.run_ms(50);
+  const Message t = r.of_type(MsgType::kTelemetry).back();
+  EXPECT_TRUE(t.telemetry.status & core::kStatusLinkSlowdown);
+  EXPECT_NEAR(static_cast<double>(t.telemetry.wheel_setpoint_crad_s[1]) / t.telemetry.wheel_setpoint_crad_s[0], 2.0, 0.02);
+  EXPECT_LT(t.telemetry.wheel_setpoint_crad_s[1], 800 * expected);
+  EXPECT_EQ(r.c.mode(), Mode::kAuto);
+  // A heartbeat: the commanded speeds again.
+  r.heartbeat();
+  r.step();
+  EXPECT_EQ(r.c.link_scale(), 1.0f);
+  r.run_ms(600, true);
+  EXPECT_NEAR(r.omega[1], 8.0, 0.5);
+  // Silence to the end: at rest (shorted at zero setpoint) by the time HOLD comes.
+  r.heartbeat();
+  const double t1 = r.time_s();
+  float scale_in_auto = 1;
+  while (r.c.mode() == Mode::kAuto && r.time_s() < t1 + 1) {
+    scale_in_auto = r.c.link_scale();
+    r.step();
+  }
+  EXPECT_EQ(r.c.mode(), Mode::kHold);
+  EXPECT_NEAR(r.time_s() - t1, p.command_timeout_ms * 1e-3, 0.006);
+  EXPECT_EQ(scale_in_auto, 0.0f);
+  EXPECT_LT(std::abs(r.omega[1]), 0.5);
+  EXPECT_FALSE(r.c.active_braking(1));  // slower than hold_brake_min_radps: HOLD only shorts
+  // Off: with link_slowdown_ms = 0 the setpoints hold until the timeout.
+  ControllerParams off = test_params();
+  off.link_slowdown_ms = 0;
+  Rig o(off);
+  o.mode(Mode::kAuto);
+  o.wheels(8, 8);
+  o.run_ms(800, true);
+  o.heartbeat();
+  o.run_ms(480);
+  EXPECT_EQ(o.c.link_scale(), 1.0f);
+  EXPECT_NEAR(o.omega[0], 8.0, 0.5);
+}
+
+// Tests the validation of the link-slowdown time: it must be shorter than the timeout.
+TEST(Controller, LinkSlowdownMustPrecedeTheTimeout) {
+  ControllerParams p;
+  p.link_slowdown_ms = p.command_timeout_ms;
+  EXPECT_EQ(core::validate(p), core::ControllerParamError::kCommandTimeout);
+  p.link_slowdown_ms = static_cast<uint16_t>(p.command_timeout_ms - 1);
+  EXPECT_EQ(core::validate(p), core::ControllerParamError::kOk);
+  p.hold_reverse_max_ms = 0;
+  EXPECT_EQ(core::validate(p), core::ControllerParamError::kHoldBrake);
 }
 
 // ---------------------------------------------------------------------------------------------

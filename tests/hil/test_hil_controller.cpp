@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -115,33 +116,81 @@ TEST(HilFirmware, ManualJoystickForwardDrivesCentredStops) {
   EXPECT_LT(std::abs(rig.track.at(9.0).vx), 0.02);
 }
 
-// Tests the link failsafe: when the companion stops sending, the firmware holds (both bridges brake) within
-// 0.6 s — its 500 ms timeout after the last command, which went out at most one command period (0.1 s)
-// before the silence — and the robot then stands. Standing still within 0.6 s is not possible: dynamic
-// braking through the motor resistance decays the speed with a time constant of ~0.1 s, so from 0.6 m/s
-// it takes ~0.3 s more to fall below 2 cm/s.
-TEST(HilFirmware, SilentCompanionBrakesWithin600msThenStands) {
-  HIL_REQUIRE_FIRMWARE(fw);
-  HilRig rig(fw, base_toml("silence") + "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n");
-  rig.run_to(2.0);
-  ASSERT_GT(rig.track.at(2.0).vx, 0.4);
-  rig.sim->companion()->set_silent(true);
-  const double t_silent = rig.t();
-  double t_brake = -1;
-  while (rig.t() < t_silent + 1.0) {
+// What happens after the companion falls silent (or HOLD is commanded) at speed, stepped to t_end.
+struct StopTrace {
+  double t_stand = -1;   // the rover below 2 cm/s from then on (s, simulation time)
+  double min_vx = 1e9;   // smallest forward speed: negative = backing up (m/s)
+  bool reversed = false; // a bridge drove in reverse (active braking or the PID braking)
+  bool slowdown_seen = false, braking_seen = false;  // telemetry status bits
+};
+StopTrace trace_stop(HilRig& rig, double t_end) {
+  StopTrace s;
+  while (rig.t() < t_end) {
     rig.sim->step(&rig.track);
-    if (t_brake < 0 && rig.ctl->bridge(0).mode == core::BridgeMode::kBrake && rig.ctl->bridge(1).mode == core::BridgeMode::kBrake)
-      t_brake = rig.t();
+    const core::BridgeMode l = rig.ctl->bridge(0).mode, r = rig.ctl->bridge(1).mode;
+    s.reversed = s.reversed || l == core::BridgeMode::kReverse || r == core::BridgeMode::kReverse;
+    s.slowdown_seen = s.slowdown_seen || (rig.telemetry().status & core::kStatusLinkSlowdown);
+    s.braking_seen = s.braking_seen || (rig.telemetry().status & core::kStatusActiveBraking);
+    const double vx = rig.sim->vehicle().state().vx_mps;
+    s.min_vx = std::min(s.min_vx, vx);
+    if (std::abs(vx) >= 0.02) {
+      s.t_stand = -1;  // standing means staying still
+    } else if (s.t_stand < 0) {
+      s.t_stand = rig.t();
+    }
   }
-  ASSERT_GT(t_brake, 0) << "never braked";
-  EXPECT_GT(t_brake - t_silent, 0.35) << "braked before the timeout";
-  EXPECT_LE(t_brake - t_silent, 0.6);
-  EXPECT_LT(std::abs(rig.track.at(t_silent + 0.6).vx), 0.2);
-  EXPECT_LT(std::abs(rig.track.at(t_brake + 0.4).vx), 0.02);
+  return s;
+}
+
+// Tests the link failsafe (issue 4 §5 c): when the companion stops sending, the rover stands still within
+// 0.6 s, whenever within its 0.1 s command period the silence begins. 250 ms after the last command the
+// firmware starts slowing down (3 m/s²), at 500 ms it enters HOLD (CommandTimeout), both bridges brake;
+// the rover never backs up. Measured without the slowdown (shorting at HOLD only), it stood ~0.4 s after
+// HOLD, i.e. up to 0.9 s after the silence.
+TEST(HilFirmware, SilentCompanionStandsStillWithin600ms) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  for (const double phase : {0.001, 0.05, 0.099}) {  // silence 1, 50, 99 ms after a command went out
+    HilRig rig(fw, base_toml("silence") + "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n");
+    rig.run_to(2.0 + phase);
+    const double v0 = rig.sim->vehicle().state().vx_mps;
+    ASSERT_GT(v0, 0.5);
+    rig.sim->companion()->set_silent(true);
+    const double t_silent = rig.t();
+    const StopTrace s = trace_stop(rig, t_silent + 1.5);
+    ASSERT_GT(s.t_stand, 0) << "never came to rest";
+    EXPECT_LE(s.t_stand - t_silent, 0.6) << "still moving 0.6 s after the companion went silent";
+    EXPECT_GT(s.t_stand - t_silent, 0.25) << "stopped before the slowdown could begin";
+    EXPECT_GT(s.min_vx, -0.02) << "the rover backed up";
+    EXPECT_TRUE(s.slowdown_seen);
+    EXPECT_EQ(rig.ctl->bridge(0).mode, core::BridgeMode::kBrake);
+    EXPECT_EQ(rig.ctl->bridge(1).mode, core::BridgeMode::kBrake);
+    EXPECT_EQ(rig.telemetry().mode, static_cast<uint8_t>(core::proto::Mode::kHold));
+    EXPECT_TRUE(rig.telemetry().faults_latched & core::kFaultCommandTimeout);
+    std::printf("silent %3.0f ms after a command, from %.2f m/s: at rest (< 2 cm/s) %.3f s after the silence, "
+                "min vx %.4f m/s\n",
+                phase * 1e3, v0, s.t_stand - t_silent, s.min_vx);
+  }
+}
+
+// Tests HOLD commanded at 0.6 m/s: the firmware brakes with reverse voltage (status bit) until the IMU's
+// speed estimate says the ground has stopped, then shorts; the rover is at rest within 0.15 s of the
+// command and does not back up.
+TEST(HilFirmware, HoldAtSpeedBrakesActively) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  HilRig rig(fw, base_toml("hold_at_speed") + "[[drive]]\nduration_s = 2\nomega_left_radps = 8\nomega_right_radps = 8\n"
+                                            "[[drive]]\nduration_s = 8\nhold = true\n");
+  rig.run_to(2.0);
+  const double v0 = rig.sim->vehicle().state().vx_mps;
+  ASSERT_GT(v0, 0.5);
+  const StopTrace s = trace_stop(rig, 3.0);
+  ASSERT_GT(s.t_stand, 0) << "never came to rest";
+  EXPECT_TRUE(s.reversed);
+  EXPECT_TRUE(s.braking_seen);
+  EXPECT_LE(s.t_stand - 2.0, 0.15);
+  EXPECT_GT(s.min_vx, -0.02) << "the rover backed up";
+  EXPECT_EQ(rig.ctl->bridge(0).mode, core::BridgeMode::kBrake);
   EXPECT_EQ(rig.telemetry().mode, static_cast<uint8_t>(core::proto::Mode::kHold));
-  EXPECT_TRUE(rig.telemetry().faults_latched & core::kFaultCommandTimeout);
-  std::printf("silent at %.3f s: brake after %.3f s, speed %.3f m/s 0.6 s after the silence\n", t_silent, t_brake - t_silent,
-              rig.track.at(t_silent + 0.6).vx);
+  std::printf("HOLD at %.2f m/s: at rest %.3f s later, min vx %.4f m/s\n", v0, s.t_stand - 2.0, s.min_vx);
 }
 
 // Tests robustness to line noise: 10,000 random bytes on the UART; the firmware keeps running (telemetry

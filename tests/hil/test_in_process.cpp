@@ -3,8 +3,12 @@
 // the new scenario keys. (They live with the HIL tests because these are the parts the HIL mode uses.)
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
+#include <string>
 
 #include "core/joystick.h"
 #include "sim/runner.h"
@@ -331,3 +335,91 @@ TEST(Scenario, JoystickKeysAreChecked) {
 }
 
 }  // namespace
+
+// Runs the in-process controller (params as flashed unless changed) on flat μ = 0.8 ground at 8 rad/s for
+// 2 s + phase, then either silences the companion or (hold) switches to a hold segment; returns how long
+// after that the rover came to rest (< 2 cm/s from then on) and its smallest forward speed.
+struct StopResult {
+  double stand_s = -1, min_vx = 1e9;
+  bool active_braking = false;
+};
+StopResult stop_in_process(const core::ControllerParams& cp, bool hold, double phase_s) {
+  const std::string drive = hold ? "[[drive]]\nduration_s = " + std::to_string(2.0 + phase_s) +
+                                       "\nomega_left_radps = 8\nomega_right_radps = 8\n[[drive]]\nduration_s = 8\nhold = true\n"
+                                 : "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n";
+  sim::Scenario sc = sim::load_scenario_text(
+      "[scenario]\nname = \"core_stop\"\nduration_s = 10\nseed = 7\n[terrain]\ntype = \"plane\"\n"
+      "friction_coeff = 0.8\n[sensors.scanner]\nenabled = false\n[controller]\ntype = \"core\"\nsend_gains = true\n" + drive,
+      "core_stop.toml");
+  sim::CoreLoopParams lp;
+  lp.controller = cp;
+  sim::CoreLoopController ctl(lp);
+  sim::Simulation s(sc, sc.seed, &ctl);
+  hil_test::Track track;
+  while (s.vehicle().state().time_s < 2.0 + phase_s - 1e-9) s.step(&track);
+  EXPECT_GT(s.vehicle().state().vx_mps, 0.5);
+  if (!hold) s.companion()->set_silent(true);
+  const double t0 = s.vehicle().state().time_s;
+  StopResult r;
+  while (s.vehicle().state().time_s < t0 + 1.5) {
+    s.step(&track);
+    const sim::VehicleState& v = s.vehicle().state();
+    r.active_braking = r.active_braking || ctl.controller().active_braking(0) || ctl.controller().active_braking(1);
+    r.min_vx = std::min(r.min_vx, v.vx_mps);
+    if (std::abs(v.vx_mps) >= 0.02) {
+      r.stand_s = -1;
+    } else if (r.stand_s < 0) {
+      r.stand_s = v.time_s - t0;
+    }
+  }
+  EXPECT_EQ(ctl.controller().mode(), Mode::kHold);
+  return r;
+}
+
+// Tests the link failsafe in process (the same core::Controller as the firmware, so its parameters can be
+// varied): silent at any phase of the 0.1 s command period, the rover is at rest within 0.6 s and does not
+// back up; without the link slowdown it is not (HOLD at 0.5 s and ~0.1 s of braking), and shorting alone
+// at HOLD is slower still.
+TEST(CoreLoopController, SilentCompanionStandsStillWithin600ms) {
+  const core::ControllerParams flashed;
+  for (const double phase : {0.001, 0.05, 0.099}) {
+    const StopResult r = stop_in_process(flashed, false, phase);
+    ASSERT_GT(r.stand_s, 0);
+    EXPECT_LE(r.stand_s, 0.6) << "phase " << phase;
+    EXPECT_GT(r.min_vx, -0.02) << "phase " << phase;
+    std::printf("in process, silent %2.0f ms after a command: at rest after %.3f s, min vx %.4f m/s\n", phase * 1e3,
+                r.stand_s, r.min_vx);
+  }
+  core::ControllerParams no_slowdown;
+  no_slowdown.link_slowdown_ms = 0;
+  const StopResult a = stop_in_process(no_slowdown, false, 0.001);
+  core::ControllerParams short_only = no_slowdown;
+  short_only.hold_reverse_duty = 0;
+  const StopResult b = stop_in_process(short_only, false, 0.001);
+  ASSERT_GT(a.stand_s, 0);
+  ASSERT_GT(b.stand_s, 0);
+  EXPECT_TRUE(a.active_braking);
+  EXPECT_FALSE(b.active_braking);
+  EXPECT_GT(a.stand_s, 0.5);
+  EXPECT_GT(b.stand_s, a.stand_s + 0.1);
+  std::printf("in process, silent 1 ms after a command, no slowdown: at rest after %.3f s with active braking, "
+              "%.3f s shorting only\n", a.stand_s, b.stand_s);
+}
+
+// Tests HOLD at 0.6 m/s in process: active braking stops the rover within 0.15 s without backing up, at
+// least twice as fast as shorting alone.
+TEST(CoreLoopController, HoldAtSpeedBrakesActively) {
+  const core::ControllerParams flashed;
+  const StopResult a = stop_in_process(flashed, true, 0.0);
+  core::ControllerParams short_only;
+  short_only.hold_reverse_duty = 0;
+  const StopResult b = stop_in_process(short_only, true, 0.0);
+  ASSERT_GT(a.stand_s, 0);
+  ASSERT_GT(b.stand_s, 0);
+  EXPECT_TRUE(a.active_braking);
+  EXPECT_LE(a.stand_s, 0.15);
+  EXPECT_GT(a.min_vx, -0.02);
+  EXPECT_GT(b.stand_s, 2 * a.stand_s);
+  std::printf("in process, HOLD at 0.6 m/s: at rest after %.3f s with active braking, %.3f s shorting only\n", a.stand_s,
+              b.stand_s);
+}
