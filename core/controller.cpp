@@ -200,21 +200,13 @@ GEOROVER_OUT_OF_LINE void Controller::set_condition(uint16_t bit, bool present) 
 }
 
 void Controller::enter_mode(Mode m) {
-  // Active braking: only from a driving mode, never on a tilt fault (then the motors go off at once). Both
-  // sides start it; the next control tick releases a side that is already slow. The sign of each side's
-  // speed now tells a reversal later (read from the float's sign bit: no float compare on the AVR).
+  // Active braking: only from a driving mode, never on a tilt fault (then the motors go off at once). The
+  // next control tick decides per side (active_braking_tick); the accelerometer's forward reading now is
+  // the baseline that removes the slope's g·sin θ from the integration.
   const bool brake = m == Mode::kHold && (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) &&
                      p_.hold_reverse_duty != 0 && !(s_.faults_active & kFaultTilt);
-  s_.active_brake = 0;
-  if (brake) {
-    for (uint8_t s = 0; s < 2; ++s)
-      if (abs_of(s_.speed_radps[s]) >= p_.hold_brake_min_radps) s_.active_brake |= static_cast<uint8_t>(1u << s);
-  }
-  s_.brake_imu = imu_usable();
-  s_.brake_v_mps = 0.5f * p_.geometry.wheel_radius_m * (s_.speed_radps[0] + s_.speed_radps[1]);
+  s_.active_brake = brake ? kBrakeStarting : 0;
   s_.brake_ax0_mps2 = s_.sensed.accel_mps2[0];
-  s_.brake_negative = static_cast<uint8_t>(sign_bit(brake_speed(0, s_.sensed.gyro_z_radps)) |
-                                           (sign_bit(brake_speed(1, s_.sensed.gyro_z_radps)) << 1));
   s_.brake_since_ms = ms16();
   s_.mode = m;
   s_.manual_armed = false;
@@ -229,7 +221,7 @@ bool Controller::imu_usable() const {
   return (p_.sensors & kSensorImu) && s_.sensed.imu_valid && !(s_.faults_active & (kFaultImuInvalid | kFaultImuStuck));
 }
 
-real Controller::brake_speed(uint8_t s, real gyro_z_radps) const {
+GEOROVER_OUT_OF_LINE real Controller::brake_speed(uint8_t s, real gyro_z_radps) const {
   if (!s_.brake_imu) return s_.speed_radps[s];
   const real half_track_rate = 0.5f * p_.geometry.track_m * gyro_z_radps;  // REP 103: + yaw = right side faster
   return s == 0 ? s_.brake_v_mps - half_track_rate : s_.brake_v_mps + half_track_rate;
@@ -508,6 +500,49 @@ void Controller::check_sensors(const ControllerInputs& in) {
   }
 }
 
+GEOROVER_OUT_OF_LINE void Controller::active_braking_tick(const ControllerInputs& in, real dt_s) {
+  if (s_.active_brake & kBrakeStarting) {
+    // The first tick in HOLD: which sides still turn, the body speed from the wheels, and the sign of each
+    // side's ground speed (from the float's sign bit: no float compare on the AVR) to tell a reversal later.
+    s_.brake_imu = imu_usable();
+    s_.brake_v_mps = 0.5f * p_.geometry.wheel_radius_m * (s_.speed_radps[0] + s_.speed_radps[1]);
+    uint8_t sides = 0, negative = 0;
+    for (uint8_t s = 0; s < 2; ++s) {
+      if (abs_of(s_.speed_radps[s]) >= p_.hold_brake_min_radps) sides |= static_cast<uint8_t>(1u << s);
+      negative |= static_cast<uint8_t>(sign_bit(brake_speed(s, in.gyro_z_radps)) << s);
+    }
+    s_.active_brake = sides;
+    s_.brake_negative = negative;
+  } else if (s_.brake_imu) {
+    // Body speed through the braking: the forward specific force relative to its value at HOLD, integrated.
+    if (imu_usable()) {
+      s_.brake_v_mps += (in.accel_mps2[0] - s_.brake_ax0_mps2) * dt_s;
+    } else {
+      s_.brake_imu = false;  // the IMU failed meanwhile: the encoders decide (the signs stay those at HOLD)
+    }
+  }
+  const bool timed_out = since_ms(s_.brake_since_ms) >= p_.hold_reverse_max_ms;
+  for (uint8_t s = 0; s < 2; ++s) {
+    const uint8_t bit = static_cast<uint8_t>(1u << s);
+    if (!(s_.active_brake & bit)) continue;
+    // Full reverse against the motion (no slew limit: this is a stop) until the side is slow, its wheels
+    // turn backwards, or time is up. Wheels turning backwards have lost grip (the rear pair, unloaded by the
+    // braking, spins back first) or the rover already reverses: more reverse torque would only wind them up,
+    // and they would drive the rover backwards once it stops.
+    const bool negative = s_.brake_negative & bit;
+    const real u = brake_speed(s, in.gyro_z_radps);
+    const bool moving = (negative ? -u : u) > (s_.brake_imu ? p_.hold_release_mps : p_.hold_release_radps);
+    const bool wheels_reversed = (negative ? s_.speed_radps[s] : -s_.speed_radps[s]) > p_.hold_release_radps;
+    const bool stalled = s_.faults_latched & (s == 0 ? kFaultStallLeft : kFaultStallRight);
+    if (!moving || wheels_reversed || timed_out || stalled) {
+      s_.active_brake &= static_cast<uint8_t>(~bit);
+      s_.cmd[s] = 0;
+    } else {
+      s_.cmd[s] = negative ? p_.hold_reverse_duty : static_cast<int16_t>(-p_.hold_reverse_duty);
+    }
+  }
+}
+
 GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
   const real dt_s = static_cast<real>(dt_us) * 1e-6f;
   const real inv_dt = 1e6f / static_cast<real>(dt_us);  // the one division per tick
@@ -565,14 +600,7 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
     max_step = round_scaled(static_cast<real>(p_.slew_duty_per_s), dt_s);
     if (max_step < 1) max_step = 1;
   }
-  if (s_.active_brake && s_.brake_imu) {
-    // Body speed through the braking: the forward specific force relative to its value at HOLD, integrated.
-    if (imu_usable()) {
-      s_.brake_v_mps += (in.accel_mps2[0] - s_.brake_ax0_mps2) * dt_s;
-    } else {
-      s_.brake_imu = false;  // the IMU failed meanwhile: the encoders decide (the signs stay those at HOLD)
-    }
-  }
+  if (s_.active_brake) active_braking_tick(in, dt_s);
   for (int s = 0; s < 2; ++s) {
     const uint16_t stall_bit = s == 0 ? kFaultStallLeft : kFaultStallRight;
     if (s_.faults_latched & stall_bit) {
@@ -581,23 +609,7 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
       pid_[s].reset();
       continue;
     }
-    if (s_.active_brake & (1u << s)) {
-      // Full reverse against the motion (no slew limit: this is a stop), until slow, reversed or timed out.
-      const bool negative = s_.brake_negative & (1u << s);
-      const real u = brake_speed(static_cast<uint8_t>(s), in.gyro_z_radps);
-      const bool moving = (negative ? -u : u) > (s_.brake_imu ? p_.hold_release_mps : p_.hold_release_radps);
-      // The side's wheels turning backwards: they have lost grip (the rear pair, unloaded by the braking, spins
-      // back first) or the rover already reverses; more reverse torque would only wind them up, and they
-      // would drive the rover backwards once it stops.
-      const bool wheels_reversed = ((negative ? s_.speed_radps[s] : -s_.speed_radps[s]) > p_.hold_release_radps);
-      if (!moving || wheels_reversed || since_ms(s_.brake_since_ms) >= p_.hold_reverse_max_ms) {
-        s_.active_brake &= static_cast<uint8_t>(~(1u << s));
-        s_.cmd[s] = 0;
-      } else {
-        s_.cmd[s] = negative ? p_.hold_reverse_duty : static_cast<int16_t>(-p_.hold_reverse_duty);
-      }
-      continue;
-    }
+    if (s_.active_brake & (1u << s)) continue;  // active_braking_tick set the command
     // A stop (target 0) takes a braking command off at once: a command against the wheels' motion that the
     // slew limit let fade would keep driving them on through zero (the rover backs up at the end of a stop).
     const bool braking_cmd = s_.cmd[s] < 0 ? s_.speed_radps[s] > 0 : (s_.cmd[s] > 0 && s_.speed_radps[s] < 0);

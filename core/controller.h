@@ -275,7 +275,9 @@ class Controller {
   /// Applied signed command of a side (−255..255).
   int16_t command(uint8_t side) const { return s_.cmd[side & 1u]; }
   /// True while side 0 (left) or 1 (right) is braked with reverse voltage after entering HOLD.
-  bool active_braking(uint8_t side) const { return (s_.active_brake >> (side & 1u)) & 1u; }
+  bool active_braking(uint8_t side) const {
+    return s_.active_brake == kBrakeStarting || ((s_.active_brake >> (side & 1u)) & 1u);
+  }
   const proto::DecoderCounters& rx_counters() const { return decoder_.counters(); }
   const ControllerOutputs& outputs() const { return out_; }
   ControllerParamError param_error() const { return param_error_; }
@@ -303,6 +305,8 @@ class Controller {
   uint16_t ms16() const { return static_cast<uint16_t>(s_.time_ms); }
   uint16_t since_ms(uint16_t t0) const { return static_cast<uint16_t>(ms16() - t0); }
   void control_tick(const ControllerInputs& in, uint32_t dt_us);
+  void active_braking_tick(const ControllerInputs& in, real dt_s);
+  static constexpr uint8_t kBrakeStarting = 0x80;
   void start_scan();
   void scan_step(const ControllerInputs& in);
   void add_scan_point(uint16_t range_mm, uint8_t status);
@@ -356,7 +360,7 @@ class Controller {
     real setpoint_radps[2];
     real link_scale;          // factor on the setpoints: 1, falling to 0 while the link is silent (AUTO)
     int16_t cmd[2];
-    uint8_t active_brake;     // bit s: side s is braked with reverse voltage (HOLD just entered)
+    uint8_t active_brake;     // bit s: side s is braked with reverse voltage; kBrakeStarting: decide at the next tick
     uint8_t brake_negative;   // bit s: side s moved backwards when the active braking began
     bool brake_imu;           // the braking follows the IMU's speed estimate (else the encoders)
     uint16_t brake_since_ms;

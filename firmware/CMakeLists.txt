@@ -28,7 +28,7 @@ add_link_options(-mmcu=${AVR_MCU})
 # DECIMAL_DIG (WString.cpp), ARDUINO=10819, ARDUINO_AVR_UNO. C++ is gnu++14 (the IDE uses gnu++11; the
 # sources compile with both).
 set(GEOROVER_AVR_DEFS -DARDUINO=10819 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR -DDECIMAL_DIG=__DECIMAL_DIG__)
-set(GEOROVER_AVR_OPTS -flto -ffunction-sections -fdata-sections
+set(GEOROVER_AVR_OPTS -flto -ffunction-sections -fdata-sections -mcall-prologues
     $<$<COMPILE_LANGUAGE:CXX>:-std=gnu++14 -fno-exceptions -fno-rtti -fno-threadsafe-statics>
     $<$<COMPILE_LANGUAGE:C>:-std=gnu11>)
 set(GEOROVER_WARNINGS -Wall -Wextra $<$<COMPILE_LANGUAGE:CXX>:-Wpedantic>)
@@ -74,7 +74,7 @@ set_source_files_properties(${GEOROVER_SKETCH} PROPERTIES LANGUAGE CXX)  # CMake
 add_executable(georover ${GEOROVER_SKETCH} ${GEOROVER_FW_SOURCES})
 target_compile_options(georover PRIVATE ${GEOROVER_WARNINGS})
 target_link_libraries(georover PRIVATE georover_core_avr arduino_wire arduino_core m)
-target_link_options(georover PRIVATE -Os -flto -fuse-linker-plugin -Wl,--gc-sections
+target_link_options(georover PRIVATE -Os -flto -mcall-prologues -fuse-linker-plugin -Wl,--gc-sections
                     -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/georover.map)
 
 add_custom_command(TARGET georover POST_BUILD

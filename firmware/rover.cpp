@@ -52,10 +52,14 @@ uint16_t g_temp_read_ms;   // millis() of the last LM75 read
 uint8_t g_duty[4];         // duties last written to IN1/IN2 left, IN1/IN2 right
 bool g_dir_cw;             // level last written to DIR
 bool g_console;
+// A range measurement is due (a step was made). Starting one is 9 I2C writes (~0.9 ms: the API's stop-
+// variable prelude), so it runs in a loop without the PID tick and instead of that loop's transmit().
+bool g_range_start_pending;
 
 // Load balancing: the controller's PID runs on every second step (each 5 ms control tick, ~1.3 ms) and a
 // Telemetry frame takes ~1.2 ms to build inside take_tx, so the two never share a loop: the IMU is read in
-// tick loops, take_tx runs in the others. Controller::control_tick_due() says in advance which loops tick.
+// tick loops, take_tx runs in the others, except in a loop that starts a range measurement (~0.9 ms),
+// which skips its take_tx. Controller::control_tick_due() says in advance which loops tick.
 
 const uint8_t kBridgePins[4] = {kPinLeftIn1, kPinLeftIn2, kPinRightIn1, kPinRightIn2};
 
@@ -121,7 +125,7 @@ void read_sensors(uint16_t now_ms, bool tick) {
   }
 }
 
-void apply(const core::ControllerOutputs& out, uint16_t now_ms) {
+void apply(const core::ControllerOutputs& out) {
   const uint8_t duty[4] = {out.left.in1_duty, out.left.in2_duty, out.right.in1_duty, out.right.in2_duty};
   for (uint8_t i = 0; i < 4; ++i) {
     if (duty[i] != g_duty[i]) {
@@ -137,7 +141,7 @@ void apply(const core::ControllerOutputs& out, uint16_t now_ms) {
     digitalWrite(kPinStepperStep, HIGH);
     delayMicroseconds(2);  // plus ~4 µs for digitalWrite itself; A4988/DRV8825 need ≥ 1-2 µs
     digitalWrite(kPinStepperStep, LOW);
-    g_ranger.start(now_ms);  // the measurement for the new angle
+    g_range_start_pending = true;  // the measurement for the new angle, started in the next loop that can
   }
 }
 
@@ -197,8 +201,14 @@ void rover_loop() {
   read_sensors(now_ms, tick);
   receive();
   const core::ControllerOutputs& out = g_ctrl.step(g_in);
-  apply(out, now_ms);
-  if (!tick) transmit();
+  const bool range_start = g_range_start_pending && !tick;
+  apply(out);
+  if (range_start) {
+    g_range_start_pending = false;
+    g_ranger.start(now_ms);
+  } else if (!tick) {
+    transmit();
+  }
   if (out.loop_ok) wdt_reset();
   const uint32_t exec = micros() - start;
   g_in.loop_exec_us = static_cast<uint16_t>(exec > 0xFFFFu ? 0xFFFFu : exec);

@@ -90,7 +90,10 @@ HilController::HilController(const HilParams& p, const sim::Scenario& sc) : p_(p
     avr_->schedule(p_.profile_interval_cycles, [this] { sample_pc(); });
   }
   avr_->on_wdr([this](uint64_t cycle) {
-    if (last_kick_ != 0) {
+    // The first WDR is the reset code's (the watchdog-disable sequence at start-up); the interval to the
+    // second holds setup() (the sensor inits, the VL53L0X's ~17 ms), and the first loops catch up with the
+    // fixed-rate schedule. Loop periods are the intervals from the tenth kick on.
+    if (++kicks_seen_ > 10) {
       const uint64_t d = cycle - last_kick_;
       kick_sum_ += static_cast<double>(d);
       ++kick_intervals_;
@@ -190,6 +193,9 @@ const HilStats& HilController::stats() const {
   stats_.twi_transactions = bus_->transactions();
   stats_.twi_nacks = bus_->nacks();
   stats_.range_measurements = ranger_->measurements();
+  stats_.range_unconfigured = ranger_->unconfigured_measurements();
+  stats_.range_without_stop_variable = ranger_->measurements_without_stop_variable();
+  stats_.range_calibrations = ranger_->calibrations();
   return stats_;
 }
 

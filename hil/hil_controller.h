@@ -63,6 +63,9 @@ struct HilStats {
   uint64_t uart_to_firmware = 0, uart_from_firmware = 0;
   uint64_t twi_transactions = 0, twi_nacks = 0;
   uint64_t range_measurements = 0;    ///< VL53L0X single-shots started
+  uint64_t range_unconfigured = 0;    ///< of these, started before the init sequence was complete
+  uint64_t range_without_stop_variable = 0;  ///< started without the stop variable written back first
+  uint64_t range_calibrations = 0;    ///< VL53L0X reference calibrations run (2 per init)
 };
 
 /// The firmware as a robot controller. Not copyable.
@@ -106,7 +109,7 @@ class HilController : public sim::RobotController {
   std::map<uint32_t, uint64_t> micros_returns_;  // return address → samples in micros() called from main()
   uint32_t micros_lo_ = 0, micros_hi_ = 0, main_lo_ = 0, main_hi_ = 0;
   uint64_t pc_samples_ = 0;
-  uint64_t last_kick_ = 0, kick_intervals_ = 0;
+  uint64_t last_kick_ = 0, kick_intervals_ = 0, kicks_seen_ = 0;
   double kick_sum_ = 0;
   mutable HilStats stats_;
 };

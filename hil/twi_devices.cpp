@@ -48,9 +48,19 @@ Vl53l0xDevice::Vl53l0xDevice(std::function<double()> now_s, std::function<sim::R
     : I2cDevice(kAddress), now_s_(std::move(now_s)), measure_(std::move(measure)), budget_s_(timing_budget_s) {
   if (!now_s_ || !measure_ || !(timing_budget_s > 0))
     throw std::invalid_argument("hil::Vl53l0xDevice: needs a clock, a measurement and a budget > 0");
-  regs_[kModelId] = 0xEE;
-  regs_[0xC1] = 0xAA;
-  regs_[0xC2] = 0x10;
+  regs_[0][kModelId] = 0xEE;
+  regs_[0][0xC1] = 0xAA;
+  regs_[0][0xC2] = 0x10;
+  regs_[0][0x84] = 0x11;  // GPIO_HV_MUX_ACTIVE_HIGH at power-up: bit 4 set (active high)
+  for (int i = 0; i < 6; ++i) regs_[0][0xB0 + i] = kFactorySpadMap[i];
+  regs_[1][0x91] = kStopVariable;
+}
+
+bool Vl53l0xDevice::configured() const {
+  // Sentinels of ST's DefaultTuningSettings (page 0 0x78 = 0x21, 0x7A = 0x0A; page 1 0x8E = 0x01), the
+  // reference-SPAD setup (0xB6 = 0xB4) and both reference calibrations.
+  return regs_[0][0x78] == 0x21 && regs_[0][0x7A] == 0x0A && regs_[1][0x8E] == 0x01 && regs_[0][0xB6] == 0xB4 &&
+         vhv_done_ && phase_done_;
 }
 
 uint8_t Vl53l0xDevice::device_status(sim::RangeStatus s) {
@@ -65,36 +75,67 @@ uint8_t Vl53l0xDevice::device_status(sim::RangeStatus s) {
   return 4;
 }
 
-bool Vl53l0xDevice::done() const { return measuring_ && result_.valid && now_s_() + 1e-12 >= done_at_s_; }
+bool Vl53l0xDevice::done() const {
+  if (calibrating_) return now_s_() + 1e-12 >= done_at_s_;
+  return measuring_ && result_.valid && now_s_() + 1e-12 >= done_at_s_;
+}
 
 uint8_t Vl53l0xDevice::read_register(uint8_t reg) {
+  if (reg == 0xFF) return page_;
+  if (page_ == 7 && reg == 0x83) return nvm_ready_ ? 0x10 : regs_[7][0x83];
+  if (page_ == 7 && reg == 0x92) return nvm_ready_ ? kSpadInfo : 0x00;
+  if (page_ != 0) return regs_[page_][reg];
+  const bool d = done() && !calibrating_;
   switch (reg) {
     case kSysrangeStart: return 0;  // the start bit clears as soon as the measurement has begun
     case kInterruptStatus: return done() ? 0x04 : 0x00;
-    case kRangeStatus: return done() ? static_cast<uint8_t>(device_status(result_.status) << 3) : 0;
-    case kRangeHigh: return done() ? static_cast<uint8_t>(result_.range_mm >> 8) : 0;
-    case kRangeLow: return done() ? static_cast<uint8_t>(result_.range_mm & 0xFF) : 0;
-    default: return regs_[reg];
+    case kRangeStatus: return d ? static_cast<uint8_t>(device_status(result_.status) << 3) : 0;
+    case kRangeHigh: return d ? static_cast<uint8_t>(result_.range_mm >> 8) : 0;
+    case kRangeLow: return d ? static_cast<uint8_t>(result_.range_mm & 0xFF) : 0;
+    default: return regs_[0][reg];
   }
 }
 
 void Vl53l0xDevice::write_register(uint8_t reg, uint8_t value) {
+  if (reg == 0xFF) {
+    page_ = value & 0x07;
+    return;
+  }
+  if (page_ != 0) {
+    if (page_ == 1 && reg == 0x91 && value == kStopVariable) stop_restored_ = true;
+    if (page_ == 7 && reg == 0x83 && value == 0x00 && regs_[7][0x94] == 0x6B) nvm_ready_ = true;
+    if (page_ == 7 && reg == 0x81 && value == 0x00) nvm_ready_ = false;
+    regs_[page_][reg] = value;
+    return;
+  }
   if (reg == kSysrangeStart) {
-    if (value & 0x01) {
-      const double t = now_s_();
-      result_ = measure_(t);
-      done_at_s_ = t + budget_s_;
-      measuring_ = true;
-      ++starts_;
+    if (!(value & 0x01)) return;
+    const double t = now_s_();
+    const uint8_t sequence = regs_[0][0x01];
+    if (sequence == 0x01 || sequence == 0x02) {  // VL53L0X_perform_single_ref_calibration
+      (sequence == 0x01 ? vhv_done_ : phase_done_) = true;
+      calibrating_ = true;
+      measuring_ = false;
+      done_at_s_ = t + 0.001;
+      ++calibrations_;
+      return;
     }
+    calibrating_ = false;
+    if (!configured()) ++unconfigured_starts_;
+    if (!stop_restored_) ++no_stop_starts_;
+    stop_restored_ = false;
+    result_ = measure_(t);
+    done_at_s_ = t + budget_s_;
+    measuring_ = true;
+    ++starts_;
     return;
   }
   if (reg == kInterruptClear) {
-    if (value & 0x01) measuring_ = false;
+    if (value & 0x01) measuring_ = calibrating_ = false;
     return;
   }
   if (reg == kModelId || reg == 0xC1 || reg == 0xC2) return;  // read-only identification
-  regs_[reg] = value;
+  regs_[0][reg] = value;
 }
 
 // --- MPU-6050 ------------------------------------------------------------------------------------------------

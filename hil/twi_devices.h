@@ -5,11 +5,18 @@
 /// simulator's sensor models, so the firmware reads the same statistics the in-process controller gets.
 ///
 /// Only the register subset the georover firmware uses is modelled (docs/hil.md lists it):
-///  - VL53L0X (0x29): ID 0xC0 → 0xEE; writing 0x01 to SYSRANGE_START (0x00) starts one single-shot
+///  - VL53L0X (0x29), page-aware (0xFF selects the register page; 8 pages): ID 0xC0 → 0xEE; page 1 0x91 =
+///    the stop variable; the reference-SPAD NVM handshake (page 7: 0x94 = 0x6B, then 0x83 = 0x00 makes 0x83
+///    read non-zero and 0x92 the SPAD count | aperture bit); 0xB0..0xB5 = the factory SPAD map. Writing
+///    SYSRANGE_START (page 0 0x00) with bit 0 set runs, by SYSTEM_SEQUENCE_CONFIG (0x01): 0x01 → the VHV
+///    calibration, 0x02 → the phase calibration (both done 1 ms later), otherwise one single-shot
 ///    measurement that completes one timing budget later (sim::Vl53l0x::measure); RESULT_INTERRUPT_STATUS
 ///    (0x13) reads 0x04 once done, 0 before; RESULT_RANGE_STATUS (0x14) = device status << 3 (11 = range
 ///    complete); 0x1E/0x1F = range (mm, big-endian, 8190 without a target); writing 0x01 to
-///    SYSTEM_INTERRUPT_CLEAR (0x0B) clears the done flag. Other registers store what is written.
+///    SYSTEM_INTERRUPT_CLEAR (0x0B) clears the done flag. A measurement counts as unconfigured unless ST's
+///    tuning settings, the reference SPADs and both calibrations were done first, and as lacking the stop
+///    variable unless page 1 0x91 was written back with it since the previous measurement (the API's
+///    StartMeasurement). Other registers store what is written.
 ///  - MPU-6050 (0x68): WHO_AM_I (0x75) → 0x68; PWR_MGMT_1 (0x6B) resets to 0x40 (asleep: data reads 0)
 ///    and bit 7 resets the chip; GYRO_CONFIG (0x1B) and ACCEL_CONFIG (0x1C) full-scale bits 4:3 are
 ///    honoured; 0x3B..0x48 = accel x, y, z, temperature, gyro x, y, z (big-endian int16) of the latest
@@ -79,6 +86,16 @@ class Vl53l0xDevice : public I2cDevice {
   bool measuring() const { return measuring_; }
   bool done() const;                 ///< the current measurement has completed (and was not cleared)
   uint64_t measurements() const { return starts_; }
+  /// Measurements started before the init sequence was complete (tuning, reference SPADs, calibrations).
+  uint64_t unconfigured_measurements() const { return unconfigured_starts_; }
+  /// Measurements started without the stop variable written back first.
+  uint64_t measurements_without_stop_variable() const { return no_stop_starts_; }
+  uint64_t calibrations() const { return calibrations_; }
+  /// The init sequence has been completed (what a ranging measurement needs).
+  bool configured() const;
+  static constexpr uint8_t kStopVariable = 0x3C;   ///< page 1 register 0x91 at power-up (a typical part)
+  static constexpr uint8_t kSpadInfo = 0x85;       ///< 5 reference SPADs, aperture type
+  static constexpr uint8_t kFactorySpadMap[6] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0x0F};
   const sim::RangeReading& last_result() const { return result_; }
 
   /// RESULT_RANGE_STATUS device codes: 11 range complete; 4 no target (MSRC); 10 min-range clip; 7 sigma;
@@ -94,10 +111,13 @@ class Vl53l0xDevice : public I2cDevice {
   std::function<sim::RangeReading(double)> measure_;
   double budget_s_;
   bool measuring_ = false;
+  bool calibrating_ = false;
   double done_at_s_ = 0;
   sim::RangeReading result_;
-  uint64_t starts_ = 0;
-  std::array<uint8_t, 256> regs_{};
+  uint64_t starts_ = 0, unconfigured_starts_ = 0, no_stop_starts_ = 0, calibrations_ = 0;
+  bool vhv_done_ = false, phase_done_ = false, stop_restored_ = false, nvm_ready_ = false;
+  uint8_t page_ = 0;
+  std::array<std::array<uint8_t, 256>, 8> regs_{};  // [page][register]
 };
 
 /// The MPU-6050 IMU.

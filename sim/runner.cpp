@@ -348,16 +348,24 @@ void CoreLoopController::loop_once(RoverBoard& board, double t) {
     ctrl_.feed_byte(rx_.front().second);
     rx_.pop_front();
   }
+  // As firmware/rover.cpp: the PID tick loops read the IMU and do not transmit; a range measurement due
+  // after a step starts in the next loop without a tick, which then does not transmit either.
+  const bool tick = ctrl_.control_tick_due(in.now_us);
+  const bool range_start = range_start_pending_ && !tick;
   const core::ControllerOutputs& out = ctrl_.step(in);
   if (out.step_pulse) {
     index_pending_ = board.step_pulse(t, out.step_dir_cw) || index_pending_;
+    range_start_pending_ = true;
+  }
+  if (range_start) {
+    range_start_pending_ = false;
     range_ = board.measure_range(t);
     range_pending_ = true;
     range_start_s_ = t;
     range_done_s_ = t + board.range_budget_s();
   }
   const size_t room = p_.tx_buffer_bytes > tx_.size() ? p_.tx_buffer_bytes - tx_.size() : 0;
-  if (room > 0) {
+  if (room > 0 && !tick && !range_start) {
     uint8_t buf[256];
     const size_t n = ctrl_.take_tx(buf, std::min(room, sizeof buf));
     for (size_t i = 0; i < n; ++i) {

@@ -281,8 +281,9 @@ struct CoreLoopParams {
 /// 16-bit registers exactly as firmware/mpu6050.cpp does), the LM75 every 250 ms on odd loops (0.5 °C);
 /// Geiger pulses and the index flag since the previous loop; the VL53L0X result in the first loop after it
 /// completes (status as firmware/vl53l0x.h); the received bytes (arriving at the baud rate) fed before
-/// step(); on step_pulse a STEP pulse and a new measurement; take_tx() up to the free room of a
-/// 64-byte TX ring that drains at the baud rate.
+/// step(); on step_pulse a STEP pulse, and a new measurement in the next loop without a control tick;
+/// take_tx() in loops without a tick or a measurement start, up to the free room of a 64-byte TX ring that
+/// drains at the baud rate.
 class CoreLoopController : public RobotController {
  public:
   /// Throws std::invalid_argument for a non-positive period or baud.
@@ -314,6 +315,7 @@ class CoreLoopController : public RobotController {
   int adc_channel_ = 0;        // its channel
   double last_temp_read_s_ = 0;
   bool range_pending_ = false;
+  bool range_start_pending_ = false;  // a step was made; the measurement starts in the next loop without a tick
   double range_start_s_ = 0, range_done_s_ = 0;
   RangeReading range_;
   bool index_pending_ = false;

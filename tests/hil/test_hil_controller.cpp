@@ -215,8 +215,13 @@ TEST(HilFirmware, RandomBytesDoNotStopTheFirmware) {
   EXPECT_FALSE(rig.ctl->stats().halted);
   // Commands after the noise: back in AUTO at the commanded speed.
   EXPECT_EQ(t.mode, static_cast<uint8_t>(core::proto::Mode::kAuto));
-  EXPECT_NEAR(t.wheel_speed_crad_s[0] / 100.0, 8.0, 0.5);
-  EXPECT_NEAR(t.wheel_speed_crad_s[1] / 100.0, 8.0, 0.5);
+  // The commanded setpoints reached the PID and the wheels follow them (the telemetry's own speed is the
+  // encoder estimate, ±1 rad/s of quantisation at 8 rad/s with 180 counts per turn and a 5 ms tick).
+  EXPECT_EQ(t.wheel_setpoint_crad_s[0], 800);
+  EXPECT_EQ(t.wheel_setpoint_crad_s[1], 800);
+  EXPECT_NEAR(rig.sim->vehicle().state().wheel_speed_radps[0], 8.0, 0.5);
+  EXPECT_NEAR(rig.sim->vehicle().state().wheel_speed_radps[2], 8.0, 0.5);
+  EXPECT_NEAR(t.wheel_speed_crad_s[0] / 100.0, 8.0, 1.5);
   EXPECT_GT(rig.sim->vehicle().state().vx_mps, 0.4);
 }
 
@@ -296,6 +301,28 @@ TEST(HilFirmware, InProcessAndHilTrajectoriesAgree) {
   EXPECT_LT(max_err, 0.02 * path) << "path " << path << " m";
   EXPECT_LT(max_yaw_err, 0.03);
   std::printf("in-process vs HIL over %.2f m: max position difference %.4f m, heading %.4f rad\n", path, max_err, max_yaw_err);
+}
+
+// Tests the firmware's VL53L0X driver against the emulated part: the init runs ST's sequence (tuning
+// settings, reference SPADs, VHV and phase calibration: exactly two calibrations), every single shot is
+// started with the stop variable written back, none before the init was complete, and the scan streams
+// valid points.
+TEST(HilFirmware, RangerInitFollowsTheApiSequence) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  HilRig rig(fw, "[scenario]\nname = \"ranger\"\nduration_s = 3\nseed = 7\n[terrain]\ntype = \"plane\"\n"
+                 "[[obstacle]]\nkind = \"circle\"\nx_m = 0.8\ny_m = 0\nradius_m = 0.3\n"
+                 "[controller]\nsend_gains = true\n[[drive]]\nduration_s = 3\nhold = true\n");
+  rig.run_to(3.0);
+  const hil::HilStats& st = rig.ctl->stats();
+  EXPECT_EQ(st.range_calibrations, 2u);
+  EXPECT_GT(st.range_measurements, 50u);
+  EXPECT_EQ(st.range_unconfigured, 0u);
+  EXPECT_EQ(st.range_without_stop_variable, 0u);
+  EXPECT_GT(rig.sim->companion()->scan_points(), 50u);
+  EXPECT_EQ(st.resets, 0u);
+  std::printf("VL53L0X: %llu calibrations, %llu measurements, %llu scan points\n",
+              static_cast<unsigned long long>(st.range_calibrations), static_cast<unsigned long long>(st.range_measurements),
+              static_cast<unsigned long long>(rig.sim->companion()->scan_points()));
 }
 
 // Tests the program-counter profile: it attributes the firmware's time to its functions, finds the main

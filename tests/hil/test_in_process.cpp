@@ -268,10 +268,13 @@ TEST(CoreLoopController, RunsTheFirmwareBoardLayerInProcess) {
   // x2 decoding: 1000 quadrature counts → 500 in the firmware's counter (as reported in telemetry).
   EXPECT_NEAR(b.companion.telemetry().encoder_counts[0], sim::board::decoded_count(q - 1), 30);
   EXPECT_EQ(b.companion.telemetry().temperature_cdeg_c, 2100);  // the LM75's 0.5 °C step below 21.3
-  // Scan: steps at the 20 ms period, each waiting for its 33 ms measurement → one every ~35 ms.
+  // Scan: steps at the 20 ms period, each waiting for its 33 ms measurement, which starts in the next loop
+  // without a control tick (2.5 or 5 ms after the step) → one step every 35–40 ms (2.5 ms loop grid).
   ASSERT_GT(b.steps.size(), 20u);
-  EXPECT_EQ(b.measures.size(), b.steps.size());
-  EXPECT_NEAR(b.steps[1] - b.steps[0], 0.035, 0.0026);
+  EXPECT_GE(b.measures.size() + 1, b.steps.size());
+  EXPECT_LE(b.measures.size(), b.steps.size());
+  EXPECT_GE(b.steps[1] - b.steps[0], 0.035 - 1e-9);
+  EXPECT_LE(b.steps[1] - b.steps[0], 0.040 + 1e-9);
   EXPECT_GT(b.companion.scan_points(), 15u);
 }
 

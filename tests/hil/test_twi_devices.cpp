@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
+
 #include <cmath>
 
 #include "firmware/lm75.h"
@@ -88,6 +90,69 @@ TEST(Vl53l0xDevice, NoTargetAndDropout) {
   write_reg(f.dev, 0x00, 0x01);
   f.now = 10.0;
   EXPECT_EQ(read_regs(f.dev, 0x13, 1)[0], 0);
+}
+
+// Tests the VL53L0X's page register and init state: a page-1 write to 0x00 starts nothing; page 1 0x91
+// holds the stop variable; the page-7 NVM handshake gives the SPAD info; calibrations (sequence 0x01 /
+// 0x02) are not measurements; a measurement before ST's tuning, the reference SPADs and both calibrations
+// counts as unconfigured, one without the stop variable written back as such.
+TEST(Vl53l0xDevice, PagesNvmHandshakeAndInitState) {
+  RangerFixture f;
+  f.next.valid = true;
+  f.next.status = sim::RangeStatus::kValid;
+  f.next.range_mm = 700;
+  write_reg(f.dev, 0xFF, 0x01);
+  write_reg(f.dev, 0x00, 0x01);
+  EXPECT_EQ(f.dev.measurements(), 0u);
+  EXPECT_EQ(read_regs(f.dev, 0x91, 1)[0], hil::Vl53l0xDevice::kStopVariable);
+  write_reg(f.dev, 0xFF, 0x07);
+  EXPECT_EQ(read_regs(f.dev, 0x83, 1)[0], 0);
+  write_reg(f.dev, 0x94, 0x6B);
+  write_reg(f.dev, 0x83, 0x00);
+  EXPECT_NE(read_regs(f.dev, 0x83, 1)[0], 0);
+  EXPECT_EQ(read_regs(f.dev, 0x92, 1)[0], hil::Vl53l0xDevice::kSpadInfo);
+  write_reg(f.dev, 0x81, 0x00);
+  EXPECT_EQ(read_regs(f.dev, 0x92, 1)[0], 0);
+  write_reg(f.dev, 0xFF, 0x00);
+  EXPECT_EQ(read_regs(f.dev, 0xB0, 6), std::vector<uint8_t>(std::begin(hil::Vl53l0xDevice::kFactorySpadMap),
+                                                            std::end(hil::Vl53l0xDevice::kFactorySpadMap)));
+  // Unconfigured, no stop variable.
+  write_reg(f.dev, 0x00, 0x01);
+  EXPECT_EQ(f.dev.measurements(), 1u);
+  EXPECT_EQ(f.dev.unconfigured_measurements(), 1u);
+  EXPECT_EQ(f.dev.measurements_without_stop_variable(), 1u);
+  write_reg(f.dev, 0x0B, 0x01);
+  // The sentinels of the init, then the two calibrations.
+  write_reg(f.dev, 0x78, 0x21);
+  write_reg(f.dev, 0x7A, 0x0A);
+  write_reg(f.dev, 0xB6, 0xB4);
+  write_reg(f.dev, 0xFF, 0x01);
+  write_reg(f.dev, 0x8E, 0x01);
+  write_reg(f.dev, 0xFF, 0x00);
+  EXPECT_FALSE(f.dev.configured());
+  for (const uint8_t seq : {uint8_t{0x01}, uint8_t{0x02}}) {
+    write_reg(f.dev, 0x01, seq);
+    write_reg(f.dev, 0x00, seq == 0x01 ? 0x41 : 0x01);
+    EXPECT_EQ(read_regs(f.dev, 0x13, 1)[0] & 0x07, 0);
+    f.now += 0.001;
+    EXPECT_NE(read_regs(f.dev, 0x13, 1)[0] & 0x07, 0);
+    write_reg(f.dev, 0x0B, 0x01);
+    write_reg(f.dev, 0x00, 0x00);
+  }
+  EXPECT_EQ(f.dev.calibrations(), 2u);
+  EXPECT_EQ(f.dev.measurements(), 1u);
+  EXPECT_TRUE(f.dev.configured());
+  write_reg(f.dev, 0x01, 0xE8);
+  write_reg(f.dev, 0xFF, 0x01);
+  write_reg(f.dev, 0x91, hil::Vl53l0xDevice::kStopVariable);
+  write_reg(f.dev, 0xFF, 0x00);
+  write_reg(f.dev, 0x00, 0x01);
+  EXPECT_EQ(f.dev.measurements(), 2u);
+  EXPECT_EQ(f.dev.unconfigured_measurements(), 1u);
+  EXPECT_EQ(f.dev.measurements_without_stop_variable(), 1u);
+  f.now += 0.033;
+  const auto mm = read_regs(f.dev, 0x1E, 2);
+  EXPECT_EQ(mm[0] << 8 | mm[1], 700);
 }
 
 // Tests that for every sensor-model status the firmware's decoding of the emulated registers gives what
