@@ -17,6 +17,7 @@
 #pragma GCC diagnostic ignored "-Wpedantic"
 extern "C" {
 #include <avr_adc.h>
+#include <avr_extint.h>
 #include <avr_ioport.h>
 #include <avr_twi.h>
 #include <avr_uart.h>
@@ -255,6 +256,13 @@ Avr::Avr(const std::string& elf_path, const AvrParams& params) : params_(params)
   avr->vcc = avr->avcc = avr->aref = params.vcc_mv;
   avr->sleep = &no_sleep;
   avr->log = LOG_WARNING;
+  // INT0/INT1 reset to low-level triggering, and simavr then polls a low pin on every cycle (a 16-byte poll
+  // context, freed only when the pin goes high): an encoder line that rests low from the start costs a
+  // callback per cycle and leaks the context at the end. The firmware configures both for any change, so
+  // the level-trigger emulation is switched off (a low level then acts as a falling edge). avr_reset()
+  // (a watchdog reset) switches it on again until the pins next go high; that poll ends with the next edge.
+  avr_extint_set_strict_lvl_trig(avr, 0, 0);
+  avr_extint_set_strict_lvl_trig(avr, 1, 0);
 
   uint32_t flags = 0;
   avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
