@@ -428,7 +428,7 @@ const ControllerOutputs& Controller::step(const ControllerInputs& in) {
 
   // Pin duties, every step (a mode change shows at once, not at the next control tick).
   const bool hold = s_.mode == Mode::kHold;
-  const bool brake_zero = hold || closed_loop();
+  const bool brake_zero = hold || closed_loop() || (s_.mode == Mode::kManual && p_.manual_centred_brakes);
   const BridgeOutput bl = bridge_encode(s_.cmd[0], brake_zero, p_.deadband_duty);
   const BridgeOutput br = bridge_encode(s_.cmd[1], brake_zero, p_.deadband_duty);
   // A stalled side is switched off (coast), even in HOLD: a stalled motor must not be kept shorted either.

@@ -99,9 +99,13 @@ struct ControllerParams {
   uint16_t slew_duty_per_s = 1020;       ///< command slew limit (duty units per s), 0 = none (255 in 0.25 s)
   uint8_t deadband_duty = 0;             ///< bridge deadband compensation (duty), 0 = the paper's sketch
   int16_t joystick_dead_zone = kPaperDeadZone;  ///< the paper's |s| < 20 → 0
-  /// MANUAL: false = open-loop duty from joystick_mix exactly like the paper (zero = coast); true = the
+  /// MANUAL: false = open-loop duty from joystick_mix like the paper (zero: see manual_centred_brakes); true = the
   /// mixed commands ±255 scale setpoints ±manual_max_speed_radps under PID (zero = brake).
   bool manual_closed_loop = false;
+  /// Open-loop MANUAL: a centred stick brakes (motor shorted) once the command has slewed to zero, so the
+  /// rover stops and holds on a slope. false = the paper's sketch: centred coasts (both inputs LOW; the
+  /// simulated rover rolls ~4.5 s, ~2 m, from 0.9 m/s on flat ground).
+  bool manual_centred_brakes = true;
   real manual_max_speed_radps = 20.0f;   ///< full stick in closed-loop MANUAL (rad/s), > 0
   /// Leave BOOT for MANUAL by itself once the joystick reads centred (for a robot without a companion,
   /// e.g. the paper's Serial Monitor set-up). false: BOOT waits for SetMode.

@@ -251,7 +251,8 @@ TEST(Controller, ManualRequiresCentredJoystickFirst) {
   r.run_ms(300);
   EXPECT_EQ(r.c.mode(), Mode::kManual);
   EXPECT_FALSE(r.c.manual_armed());
-  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kCoast);
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);  // not driven (manual_centred_brakes: shorted)
+  EXPECT_NEAR(r.omega[0], 0.0, 1e-9);
   EXPECT_EQ(r.last_ack(MsgType::kSetMode), 0);
   r.in.throttle_adc = 512;
   r.run_ms(20);
@@ -725,10 +726,32 @@ TEST(Controller, ManualJoystickForwardAndCentredStop) {
   EXPECT_LT(r.omega[1], 0.0);
   r.in.steer_adc = 512;
   r.run_ms(600);
+  // Centred: brake (both inputs 255) once the command has slewed to 0, by default.
+  EXPECT_EQ(r.out.left.mode, core::BridgeMode::kBrake);
+  EXPECT_EQ(r.out.right.mode, core::BridgeMode::kBrake);
+  r.run_ms(500);
+  EXPECT_NEAR(r.omega[0], 0.0, 0.1);
+  EXPECT_NEAR(r.omega[1], 0.0, 0.1);
+}
+
+// Tests the paper's stop: with manual_centred_brakes = false a centred stick coasts (IN1 = IN2 = LOW) and
+// the wheels run down slowly.
+TEST(Controller, ManualCentredCoastsLikeThePaperWhenAsked) {
+  ControllerParams p = test_params();
+  p.manual_centred_brakes = false;
+  Rig r(p);
+  r.mode(Mode::kManual);
+  r.run_ms(20);
+  r.in.throttle_adc = 1023;
+  r.run_ms(600);
+  ASSERT_GT(r.omega[0], 20.0);
+  r.in.throttle_adc = 512;
+  r.run_ms(600);
   EXPECT_EQ(r.out.left.mode, core::BridgeMode::kCoast);
   EXPECT_EQ(r.out.right.mode, core::BridgeMode::kCoast);
   EXPECT_EQ(r.out.left.in1_duty, 0);
   EXPECT_EQ(r.out.left.in2_duty, 0);
+  EXPECT_GT(r.omega[0], 5.0);  // coasting, τ = 2 s
 }
 
 // Tests closed-loop MANUAL: full stick is manual_max_speed_radps under PID, centred brakes.

@@ -87,7 +87,7 @@ TEST(HilFirmware, AutoCircleOnIsotropicGroundMatchesTheSkidSteerRadius) {
 }
 
 // Tests MANUAL: the stick centred arms the joystick, pushed forward the robot drives straight ahead,
-// centred again it stops.
+// centred again it brakes and stands within 1 s.
 TEST(HilFirmware, ManualJoystickForwardDrivesCentredStops) {
   HIL_REQUIRE_FIRMWARE(fw);
   HilRig rig(fw, base_toml("manual") +
@@ -104,14 +104,26 @@ TEST(HilFirmware, ManualJoystickForwardDrivesCentredStops) {
   EXPECT_LT(std::abs(moving.y), 0.05 * moving.x);
   EXPECT_GT(moving.vx, 0.5);
   EXPECT_GT(rig.telemetry().duty[0], 200);  // open-loop duty from the stick
-  // Centred: the paper's "Stop" is coast (both inputs LOW), after the 0.25 s slew; the robot rolls out
-  // against rolling resistance (0.02 g: ~4.5 s from 0.9 m/s).
+  // Centred: the command slews to zero (0.25 s) and the bridges brake (manual_centred_brakes; the paper's
+  // sketch coasted, and the rover then rolled ~4.5 s); at rest within 1 s.
   rig.run_to(3.0);
   EXPECT_EQ(rig.telemetry().duty[0], 0);
   EXPECT_EQ(rig.telemetry().duty[1], 0);
-  EXPECT_EQ(rig.ctl->bridge(0).mode, core::BridgeMode::kCoast);
-  EXPECT_EQ(rig.ctl->bridge(1).mode, core::BridgeMode::kCoast);
-  EXPECT_LT(rig.track.at(3.0).vx, moving.vx);
+  EXPECT_EQ(rig.ctl->bridge(0).mode, core::BridgeMode::kBrake);
+  EXPECT_EQ(rig.ctl->bridge(1).mode, core::BridgeMode::kBrake);
+  double t_stand = -1;
+  while (rig.t() < 4.0) {
+    rig.sim->step(&rig.track);
+    const double vx = rig.sim->vehicle().state().vx_mps;
+    if (std::abs(vx) >= 0.02) {
+      t_stand = -1;
+    } else if (t_stand < 0) {
+      t_stand = rig.t();
+    }
+  }
+  ASSERT_GT(t_stand, 0) << "still rolling 1.5 s after centring";
+  EXPECT_LE(t_stand - 2.5, 1.0);
+  std::printf("MANUAL centred at 2.5 s from %.2f m/s: at rest %.3f s later\n", moving.vx, t_stand - 2.5);
   rig.run_to(9.0);
   EXPECT_LT(std::abs(rig.track.at(9.0).vx), 0.02);
 }
