@@ -26,7 +26,6 @@ constexpr real kRadToCdeg = 18000.0f / kPi;
 // Accelerometer magnitudes outside [0.3 g, 4 g] do not show the gravity direction (free fall, impact).
 constexpr real kTiltMinAccel2 = (0.3f * kGravity_mps2) * (0.3f * kGravity_mps2);
 constexpr real kTiltMaxAccel2 = (4.0f * kGravity_mps2) * (4.0f * kGravity_mps2);
-constexpr uint16_t kMaxStepPeriodMs = 10000;
 
 // Range tests on the IEEE-754 bits: a few integer instructions instead of float library calls (and out of
 // line, so that each use is a call, not a copy).
@@ -100,43 +99,22 @@ uint32_t count_distance(int32_t a, int32_t b) {
 
 }  // namespace
 
-ControllerParamError validate(const ControllerParams& p) {
-  using E = ControllerParamError;
-  if (!positive_finite(p.geometry.wheel_radius_m) || !positive_finite(p.geometry.track_m)) return E::kGeometry;
-  if (p.encoder_counts_per_rev < 1) return E::kEncoderCounts;
-  if (!positive_finite(p.supply_voltage_v)) return E::kSupplyVoltage;
-  const PidConfig& c = p.pid;
-  if (!finite_bits(c.gains.kp) || !finite_bits(c.gains.ki) || !finite_bits(c.gains.kd) || !finite_bits(c.output_min) ||
-      !finite_bits(c.output_max) || !(c.output_min < c.output_max) || !nonnegative_finite(c.derivative_filter_tau_s))
-    return E::kPid;
-  if (!nonnegative_finite(p.speed_filter_tau_s)) return E::kSpeedFilter;
-  if (!positive_finite(p.max_wheel_speed_radps)) return E::kMaxWheelSpeed;
-  if (p.control_period_us < 1000 || p.control_period_us > 50000) return E::kControlPeriod;
-  if (!positive_finite(p.manual_max_speed_radps)) return E::kManualMaxSpeed;
-  if (p.command_timeout_ms < 1 || p.link_slowdown_ms >= p.command_timeout_ms ||
-      !positive_finite(p.link_slowdown_radps2))
-    return E::kCommandTimeout;
-  if (!positive_finite(p.hold_release_mps) || !positive_finite(p.hold_release_radps) ||
-      !nonnegative_finite(p.hold_brake_min_radps) ||
-      p.hold_reverse_max_ms < 1)
-    return E::kHoldBrake;
-  if (!positive_finite(p.tilt_limit_rad) || p.tilt_limit_rad >= 0.5f * kPi ||
-      !nonnegative_finite(p.tilt_hysteresis_rad) || p.tilt_hysteresis_rad >= p.tilt_limit_rad)
-    return E::kTilt;
-  if (p.stall_duty < 1 || p.stall_time_ms < 1) return E::kStall;
-  if (!positive_finite(p.encoder_max_radps)) return E::kEncoderMax;
-  if (p.range_timeout_ms < 1) return E::kRangeTimeout;
-  if (p.gas_adc_min > p.gas_adc_max) return E::kGasAdcRange;
-  if (p.loop_overrun_us < p.control_period_us) return E::kLoopOverrun;
-  if (p.telemetry_period_ms < 1) return E::kTelemetryPeriod;
-  if (!scan_config_ok(p.scan) || p.scan_step_period_ms < 1 || p.scan_step_period_ms > kMaxStepPeriodMs ||
-      p.scan_batch_max_age_ms < 1)
-    return E::kScan;
-  return E::kOk;
-}
+// The run-time checks of validate(): on the IEEE-754 bits (integer work, no float library calls).
+struct BitChecks {
+  static bool finite(real x) { return finite_bits(x); }
+  static bool positive(real x) { return positive_finite(x); }
+  static bool nonnegative(real x) { return nonnegative_finite(x); }
+};
 
-Controller::Controller(const ControllerParams& params)
-    : p_(params), param_error_(validate(params)), pid_{Pid(params.pid), Pid(params.pid)}, scan_(params.scan) {
+ControllerParamError validate(const ControllerParams& p) { return detail::validate_with<BitChecks>(p); }
+
+Controller::Controller(const ControllerParams& params) : Controller(params, validate(params)) {}
+
+Controller::Controller(const ControllerParams& params, CompileTimeValidated)
+    : Controller(params, ControllerParamError::kOk) {}
+
+Controller::Controller(const ControllerParams& params, ControllerParamError error)
+    : p_(params), param_error_(error), pid_{Pid(params.pid), Pid(params.pid)}, scan_(params.scan) {
   memset(&s_, 0, sizeof(s_));  // State is plain data; a loop is far smaller on the AVR than per-field stores
   s_.mode = Mode::kBoot;
   s_.link_scale = 1;
@@ -318,7 +296,7 @@ void Controller::handle_command(const Message& m) {
     case MsgType::kScanControl: {
       const uint8_t run = m.scan_control.run;
       const uint16_t period = m.scan_control.step_period_ms;
-      if (run > 1 || period > kMaxStepPeriodMs) {
+      if (run > 1 || period > kMaxScanStepPeriodMs) {
         r = AckResult::kBadValue;
         break;
       }

@@ -184,6 +184,75 @@ enum class ControllerParamError : uint8_t {
 /// Checks every ControllerParams field against the range in its comment; returns the first failure.
 ControllerParamError validate(const ControllerParams& p);
 
+/// Longest stepper step period (ScanControl, ControllerParams::scan_step_period_ms) (ms).
+constexpr uint16_t kMaxScanStepPeriodMs = 10000;
+
+namespace detail {
+/// Float range checks by comparison only, so that they run at compile time.
+struct ConstexprChecks {
+  static constexpr bool finite(real x) { return x == x && x >= -3.40282347e38f && x <= 3.40282347e38f; }
+  static constexpr bool positive(real x) { return finite(x) && x > 0; }
+  static constexpr bool nonnegative(real x) { return finite(x) && x >= 0; }
+};
+
+// C++14 relaxed constexpr (the firmware's gnu++14); the Arduino IDE's gnu++11 gets plain functions, and the
+// firmware then validates at run time.
+#if __cplusplus >= 201402L
+#define GEOROVER_CONSTEXPR14 constexpr
+#else
+#define GEOROVER_CONSTEXPR14
+#endif
+
+/// The checks of validate(), with C's finite / positive / nonnegative predicates.
+template <class C>
+GEOROVER_CONSTEXPR14 ControllerParamError validate_with(const ControllerParams& p) {
+  using E = ControllerParamError;
+  if (!C::positive(p.geometry.wheel_radius_m) || !C::positive(p.geometry.track_m)) return E::kGeometry;
+  if (p.encoder_counts_per_rev < 1) return E::kEncoderCounts;
+  if (!C::positive(p.supply_voltage_v)) return E::kSupplyVoltage;
+  const PidConfig& c = p.pid;
+  if (!C::finite(c.gains.kp) || !C::finite(c.gains.ki) || !C::finite(c.gains.kd) || !C::finite(c.output_min) ||
+      !C::finite(c.output_max) || !(c.output_min < c.output_max) || !C::nonnegative(c.derivative_filter_tau_s))
+    return E::kPid;
+  if (!C::nonnegative(p.speed_filter_tau_s)) return E::kSpeedFilter;
+  if (!C::positive(p.max_wheel_speed_radps)) return E::kMaxWheelSpeed;
+  if (p.control_period_us < 1000 || p.control_period_us > 50000) return E::kControlPeriod;
+  if (!C::positive(p.manual_max_speed_radps)) return E::kManualMaxSpeed;
+  if (p.command_timeout_ms < 1 || p.link_slowdown_ms >= p.command_timeout_ms ||
+      !C::positive(p.link_slowdown_radps2))
+    return E::kCommandTimeout;
+  if (!C::positive(p.hold_release_mps) || !C::positive(p.hold_release_radps) ||
+      !C::nonnegative(p.hold_brake_min_radps) ||
+      p.hold_reverse_max_ms < 1)
+    return E::kHoldBrake;
+  if (!C::positive(p.tilt_limit_rad) || p.tilt_limit_rad >= 0.5f * kPi ||
+      !C::nonnegative(p.tilt_hysteresis_rad) || p.tilt_hysteresis_rad >= p.tilt_limit_rad)
+    return E::kTilt;
+  if (p.stall_duty < 1 || p.stall_time_ms < 1) return E::kStall;
+  if (!C::positive(p.encoder_max_radps)) return E::kEncoderMax;
+  if (p.range_timeout_ms < 1) return E::kRangeTimeout;
+  if (p.gas_adc_min > p.gas_adc_max) return E::kGasAdcRange;
+  if (p.loop_overrun_us < p.control_period_us) return E::kLoopOverrun;
+  if (p.telemetry_period_ms < 1) return E::kTelemetryPeriod;
+  // scan_config_ok(p.scan), spelt out for the compile-time check.
+  if (!C::positive(p.scan.angle_step_rad) || !(p.scan.angle_step_rad <= kTwoPi) || !C::positive(p.scan.max_range_m) ||
+      !(p.scan.max_range_m <= 65.534f) || p.scan_step_period_ms < 1 || p.scan_step_period_ms > kMaxScanStepPeriodMs ||
+      p.scan_batch_max_age_ms < 1)
+    return E::kScan;
+  return E::kOk;
+}
+}  // namespace detail
+
+/// validate() at compile time (C++14): the firmware asserts its flashed parameters with it and then
+/// constructs the controller with CompileTimeValidated, so that the run-time checks (~0.7 KB of AVR code)
+/// are not linked. Same result as validate() for every input (tests/core checks it on random parameters).
+GEOROVER_CONSTEXPR14 ControllerParamError validate_constexpr(const ControllerParams& p) {
+  return detail::validate_with<detail::ConstexprChecks>(p);
+}
+
+/// Tag of the constructor for parameters already checked by validate_constexpr.
+struct CompileTimeValidated {};
+
 /// What the firmware reads each loop. Index 0 = left side, 1 = right side.
 struct ControllerInputs {
   uint32_t now_us = 0;                     ///< monotonic time (µs), e.g. micros(); wraps (differences are used)
@@ -221,6 +290,9 @@ class Controller {
   /// Invalid params (validate() ≠ kOk) leave the controller inert: it stays in BOOT with the motors off,
   /// kFaultConfig active, and refuses MANUAL/AUTO.
   explicit Controller(const ControllerParams& params = ControllerParams{});
+  /// For parameters with static_assert(validate_constexpr(params) == ControllerParamError::kOk): no
+  /// run-time validation (the firmware's flashed parameters).
+  Controller(const ControllerParams& params, CompileTimeValidated);
   Controller(const Controller&) = delete;
   Controller& operator=(const Controller&) = delete;
 
@@ -294,6 +366,7 @@ class Controller {
   Pose2 odometry_increment() const;
 
  private:
+  Controller(const ControllerParams& params, ControllerParamError error);
   void enter_mode(proto::Mode m);
   void remember_inputs(const ControllerInputs& in);
   void handle_command(const proto::Message& m);

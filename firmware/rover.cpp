@@ -41,7 +41,14 @@ struct ParamsFromFlash {
   };
 };
 
-core::Controller g_ctrl(ParamsFromFlash().p);
+#if __cplusplus >= 201402L
+// Checked here, so the run-time validation (~0.7 KB) is not linked.
+static_assert(core::validate_constexpr(kParams) == core::ControllerParamError::kOk,
+              "the flashed ControllerParams must be valid");
+core::Controller g_ctrl(ParamsFromFlash().p, core::CompileTimeValidated{});
+#else
+core::Controller g_ctrl(ParamsFromFlash().p);  // gnu++11 (the Arduino IDE's default): validated at start-up
+#endif
 core::ControllerInputs g_in;
 Vl53l0x g_ranger;
 Mpu6050 g_imu;

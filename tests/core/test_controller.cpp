@@ -4,6 +4,8 @@
 #include "core/controller.h"
 
 #include <gtest/gtest.h>
+#include <rapidcheck.h>
+#include <rapidcheck/gtest.h>
 
 #include <algorithm>
 #include <cmath>
@@ -682,6 +684,49 @@ TEST(Controller, LinkSlowdownBeforeTheTimeout) {
   o.run_ms(480);
   EXPECT_EQ(o.c.link_scale(), 1.0f);
   EXPECT_NEAR(o.omega[0], 8.0, 0.5);
+}
+
+// One float drawn from the edge cases of the range checks or an ordinary value.
+rc::Gen<float> edgy_float() {
+  return rc::gen::oneOf(rc::gen::element(0.0f, -0.0f, std::nanf(""), INFINITY, -INFINITY, 1e-45f, -1e-45f,
+                                         3.4028235e38f, -3.4028235e38f, 1e-3f, 0.5235988f, 1.5707964f, 6.2831855f,
+                                         65.534f, 65.535f),
+                        rc::gen::map(rc::gen::inRange(-2000000, 2000000), [](int v) { return v * 1e-3f; }));
+}
+
+// Tests that the compile-time validation (the firmware's) gives the run-time result for any parameters:
+// every float field of ControllerParams and the integer fields the checks compare, drawn around their edges.
+RC_GTEST_PROP(Controller, CompileTimeValidationMatchesRunTime, ()) {
+  ControllerParams p;
+  float* floats[] = {&p.geometry.wheel_radius_m, &p.geometry.track_m, &p.supply_voltage_v, &p.pid.gains.kp,
+                     &p.pid.gains.ki, &p.pid.gains.kd, &p.pid.output_min, &p.pid.output_max,
+                     &p.pid.derivative_filter_tau_s, &p.speed_filter_tau_s, &p.max_wheel_speed_radps,
+                     &p.manual_max_speed_radps, &p.link_slowdown_radps2, &p.hold_brake_min_radps, &p.hold_release_mps,
+                     &p.hold_release_radps, &p.tilt_limit_rad, &p.tilt_hysteresis_rad, &p.encoder_max_radps,
+                     &p.scan.angle_step_rad, &p.scan.max_range_m};
+  // Most draws change a few fields, so that later checks are reached too.
+  const int changes = *rc::gen::inRange(0, 4);
+  for (int i = 0; i < changes; ++i) {
+    const size_t k = *rc::gen::inRange<size_t>(0, sizeof floats / sizeof floats[0]);
+    *floats[k] = *edgy_float();
+  }
+  if (*rc::gen::inRange(0, 4) == 0) p.control_period_us = *rc::gen::inRange<uint16_t>(0, 60000);
+  if (*rc::gen::inRange(0, 4) == 0) p.link_slowdown_ms = *rc::gen::inRange<uint16_t>(0, 700);
+  if (*rc::gen::inRange(0, 4) == 0) p.scan_step_period_ms = *rc::gen::inRange<uint16_t>(0, 12000);
+  if (*rc::gen::inRange(0, 4) == 0) p.hold_reverse_max_ms = *rc::gen::inRange<uint16_t>(0, 3);
+  RC_ASSERT(core::validate_constexpr(p) == core::validate(p));
+}
+
+// Tests validate_constexpr in a constant expression: the defaults pass, a broken field fails with its error.
+TEST(Controller, CompileTimeValidationIsAConstantExpression) {
+  static_assert(core::validate_constexpr(ControllerParams{}) == core::ControllerParamError::kOk, "defaults");
+  constexpr ControllerParams bad = [] {
+    ControllerParams p;
+    p.link_slowdown_ms = p.command_timeout_ms;
+    return p;
+  }();
+  static_assert(core::validate_constexpr(bad) == core::ControllerParamError::kCommandTimeout, "slowdown ≥ timeout");
+  SUCCEED();
 }
 
 // Tests the validation of the link-slowdown time: it must be shorter than the timeout.
