@@ -55,11 +55,7 @@ int16_t round_scaled(real x, real scale) {
 }
 
 // 1 if x is negative (its sign bit), else 0; an integer test.
-uint8_t sign_bit(real x) {
-  uint32_t bits;
-  memcpy(&bits, &x, sizeof bits);
-  return static_cast<uint8_t>(bits >> 31);
-}
+uint8_t sign_bit(real x) { return static_cast<uint8_t>(bits_of(x) >> 31); }
 
 uint16_t sat_u16(uint32_t x) { return x > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(x); }
 
@@ -581,8 +577,7 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
   if (s_.active_brake) active_braking_tick(in, dt_s);
   for (int s = 0; s < 2; ++s) {
     const uint16_t stall_bit = s == 0 ? kFaultStallLeft : kFaultStallRight;
-    if (s_.faults_latched & stall_bit) {
-      s_.active_brake &= static_cast<uint8_t>(~(1u << s));
+    if (s_.faults_latched & stall_bit) {  // (active_braking_tick has released a stalled side)
       s_.cmd[s] = 0;
       pid_[s].reset();
       continue;

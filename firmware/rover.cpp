@@ -209,9 +209,9 @@ void rover_loop() {
   receive();
   const core::ControllerOutputs& out = g_ctrl.step(g_in);
   const bool range_start = g_range_start_pending && !tick;
+  if (range_start) g_range_start_pending = false;  // before apply(): a step in this loop sets it again
   apply(out);
   if (range_start) {
-    g_range_start_pending = false;
     g_ranger.start(now_ms);
   } else if (!tick) {
     transmit();

@@ -352,13 +352,13 @@ void CoreLoopController::loop_once(RoverBoard& board, double t) {
   // after a step starts in the next loop without a tick, which then does not transmit either.
   const bool tick = ctrl_.control_tick_due(in.now_us);
   const bool range_start = range_start_pending_ && !tick;
+  if (range_start) range_start_pending_ = false;  // a step in this loop sets it again
   const core::ControllerOutputs& out = ctrl_.step(in);
   if (out.step_pulse) {
     index_pending_ = board.step_pulse(t, out.step_dir_cw) || index_pending_;
     range_start_pending_ = true;
   }
   if (range_start) {
-    range_start_pending_ = false;
     range_ = board.measure_range(t);
     range_pending_ = true;
     range_start_s_ = t;
