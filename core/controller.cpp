@@ -178,8 +178,9 @@ void Controller::enter_mode(Mode m) {
   // next control tick decides per side (active_braking_tick); the accelerometer's forward reading now is
   // the baseline that removes the slope's g·sin θ from the integration.
   const bool brake = m == Mode::kHold && (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) &&
-                     p_.hold_reverse_duty != 0 && !(s_.faults_active & kFaultTilt);
+                     (p_.hold_reverse_duty != 0 || p_.hold_position_duty_max != 0) && !(s_.faults_active & kFaultTilt);
   s_.active_brake = brake ? kBrakeStarting : 0;
+  s_.hold_position = s_.hold_pending = 0;
   s_.brake_ax0_mps2 = s_.sensed.accel_mps2[0];
   s_.brake_since_ms = ms16();
   s_.mode = m;
@@ -454,7 +455,8 @@ void Controller::check_sensors(const ControllerInputs& in) {
           if (since_ms(s_.tilt_since_ms) >= p_.tilt_persist_ms &&
               !(s_.faults_active & kFaultTilt)) {
             set_condition(kFaultTilt, true);
-            s_.active_brake = 0;  // tilted: no more reverse drive, the motors go off
+            s_.active_brake = 0;  // tilted: no more reverse drive or hill hold, the motors go off
+            s_.hold_position = s_.hold_pending = 0;
             if (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) enter_mode(Mode::kHold);
           }
         } else {
@@ -474,6 +476,22 @@ void Controller::check_sensors(const ControllerInputs& in) {
   }
 }
 
+void Controller::start_position_hold(uint8_t s) {
+  if (p_.hold_position_duty_max == 0) return;
+  s_.hold_pending |= static_cast<uint8_t>(1u << s);
+  s_.hold_pending_ms = ms16();
+}
+
+GEOROVER_OUT_OF_LINE int16_t Controller::position_hold_duty(uint8_t s, const ControllerInputs& in) const {
+  // The error in counts (wrap-safe difference, clamped: a far-off count would only saturate anyway).
+  const int32_t e = clamp_i32(static_cast<int32_t>(static_cast<uint32_t>(s_.hold_counts[s]) -
+                                                   static_cast<uint32_t>(in.encoder_counts[s])),
+                              -1000, 1000);
+  const int32_t d = e * p_.hold_position_kp_duty_per_count -
+                    round_scaled(s_.speed_radps[s], p_.hold_position_kd_duty_per_radps);
+  return static_cast<int16_t>(clamp_i32(d, -p_.hold_position_duty_max, p_.hold_position_duty_max));
+}
+
 GEOROVER_OUT_OF_LINE void Controller::active_braking_tick(const ControllerInputs& in, real dt_s) {
   if (s_.active_brake & kBrakeStarting) {
     // The first tick in HOLD: which sides still turn, the body speed from the wheels, and the sign of each
@@ -482,7 +500,11 @@ GEOROVER_OUT_OF_LINE void Controller::active_braking_tick(const ControllerInputs
     s_.brake_v_mps = 0.5f * p_.geometry.wheel_radius_m * (s_.speed_radps[0] + s_.speed_radps[1]);
     uint8_t sides = 0, negative = 0;
     for (uint8_t s = 0; s < 2; ++s) {
-      if (abs_of(s_.speed_radps[s]) >= p_.hold_brake_min_radps) sides |= static_cast<uint8_t>(1u << s);
+      if (p_.hold_reverse_duty != 0 && abs_of(s_.speed_radps[s]) >= p_.hold_brake_min_radps) {
+        sides |= static_cast<uint8_t>(1u << s);
+      } else {
+        start_position_hold(s);
+      }
       negative |= static_cast<uint8_t>(sign_bit(brake_speed(s, in.gyro_z_radps)) << s);
     }
     s_.active_brake = sides;
@@ -511,6 +533,7 @@ GEOROVER_OUT_OF_LINE void Controller::active_braking_tick(const ControllerInputs
     if (!moving || wheels_reversed || timed_out || stalled) {
       s_.active_brake &= static_cast<uint8_t>(~bit);
       s_.cmd[s] = 0;
+      if (!stalled) start_position_hold(s);
     } else {
       s_.cmd[s] = negative ? p_.hold_reverse_duty : static_cast<int16_t>(-p_.hold_reverse_duty);
     }
@@ -578,6 +601,8 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
   for (int s = 0; s < 2; ++s) {
     const uint16_t stall_bit = s == 0 ? kFaultStallLeft : kFaultStallRight;
     if (s_.faults_latched & stall_bit) {  // (active_braking_tick has released a stalled side)
+      s_.hold_position &= static_cast<uint8_t>(~(1u << s));
+      s_.hold_pending &= static_cast<uint8_t>(~(1u << s));
       s_.cmd[s] = 0;
       pid_[s].reset();
       continue;
@@ -586,6 +611,16 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
     // A stop (target 0) takes a braking command off at once: a command against the wheels' motion that the
     // slew limit let fade would keep driving them on through zero (the rover backs up at the end of a stop).
     const bool braking_cmd = s_.cmd[s] < 0 ? s_.speed_radps[s] > 0 : (s_.cmd[s] > 0 && s_.speed_radps[s] < 0);
+    const uint8_t bit = static_cast<uint8_t>(1u << s);
+    if ((s_.hold_pending & bit) && since_ms(s_.hold_pending_ms) >= p_.hold_position_capture_ms) {
+      s_.hold_pending &= static_cast<uint8_t>(~bit);
+      s_.hold_position |= bit;
+      s_.hold_counts[s] = in.encoder_counts[s];
+    }
+    if (s_.hold_position & bit) {
+      s_.cmd[s] = position_hold_duty(static_cast<uint8_t>(s), in);  // HOLD: hill hold (no slew: it holds)
+      continue;
+    }
     s_.cmd[s] = (s_.mode == Mode::kHold || s_.mode == Mode::kBoot || (target[s] == 0 && braking_cmd))
                     ? 0
                     : slew_limit(s_.cmd[s], target[s], max_step);

@@ -134,6 +134,16 @@ struct ControllerParams {
   real hold_release_mps = 0.02f;         ///< IMU estimate: a side slower than this is shorted (m/s), > 0
   real hold_release_radps = 0.5f;        ///< encoders (no IMU): a side slower than this is shorted (rad/s), > 0
   uint16_t hold_reverse_max_ms = 300;    ///< active braking ends after this long at the latest (ms), ≥ 1
+  /// Hill hold in HOLD (after the active braking, same conditions): each side holds the encoder count at
+  /// which it came to rest with duty = kp·(count error) − kd·ω, limited to ±hold_position_duty_max. Shorted
+  /// motors alone do not hold on a slope: the simulated rover crept at 0.07 m/s on a 10 % grade and 0.2 m/s
+  /// on 27 %. 0 = off (shorted only).
+  uint8_t hold_position_duty_max = 160;
+  uint8_t hold_position_kp_duty_per_count = 24;  ///< duty per encoder count of position error (duty)
+  /// The position held is the count this long after the side's active braking ended (or HOLD began): the
+  /// shorted motors settle first, so that the hold never drives back over slip during the stop (ms).
+  uint8_t hold_position_capture_ms = 40;
+  real hold_position_kd_duty_per_radps = 8.0f;   ///< damping: duty per rad/s of wheel speed (duty·s/rad), ≥ 0
   real tilt_limit_rad = 0.5235988f;      ///< inclination that stops the robot (rad), (0, π/2); 30°
   real tilt_hysteresis_rad = 0.0872665f; ///< the tilt condition clears below limit − this (rad), ≥ 0; 5°
   uint16_t tilt_persist_ms = 100;        ///< the inclination must exceed the limit this long (ms) (bumps)
@@ -351,6 +361,8 @@ class Controller {
   /// Applied signed command of a side (−255..255).
   int16_t command(uint8_t side) const { return s_.cmd[side & 1u]; }
   /// True while side 0 (left) or 1 (right) is braked with reverse voltage after entering HOLD.
+  /// True while side 0 (left) or 1 (right) holds its position in HOLD (hill hold).
+  bool holding_position(uint8_t side) const { return (s_.hold_position >> (side & 1u)) & 1u; }
   bool active_braking(uint8_t side) const {
     return s_.active_brake == kBrakeStarting || ((s_.active_brake >> (side & 1u)) & 1u);
   }
@@ -383,6 +395,8 @@ class Controller {
   uint16_t since_ms(uint16_t t0) const { return static_cast<uint16_t>(ms16() - t0); }
   void control_tick(const ControllerInputs& in, uint32_t dt_us);
   void active_braking_tick(const ControllerInputs& in, real dt_s);
+  void start_position_hold(uint8_t side);
+  int16_t position_hold_duty(uint8_t side, const ControllerInputs& in) const;
   static constexpr uint8_t kBrakeStarting = 0x80;
   void start_scan();
   void scan_step(const ControllerInputs& in);
@@ -439,6 +453,10 @@ class Controller {
     int16_t cmd[2];
     uint8_t active_brake;     // bit s: side s is braked with reverse voltage; kBrakeStarting: decide at the next tick
     uint8_t brake_negative;   // bit s: side s moved backwards when the active braking began
+    uint8_t hold_position;    // bit s: side s holds hold_counts[s] (hill hold)
+    uint8_t hold_pending;     // bit s: side s captures its count hold_position_capture_ms after hold_pending_ms
+    uint16_t hold_pending_ms;
+    int32_t hold_counts[2];
     bool brake_imu;           // the braking follows the IMU's speed estimate (else the encoders)
     uint16_t brake_since_ms;
     real brake_v_mps;         // body forward speed estimate during the braking

@@ -525,6 +525,9 @@ TEST(Controller, HoldAtSpeedBrakesActivelyThenShorts) {
     // The rig's wheels follow the voltage with τ = 0.1 s and no body inertia: full reverse would swing them
     // by 5 rad/s per 5 ms tick. At duty 40 (1.9 V) a tick changes them by ≤ 1.3 rad/s.
     p.hold_reverse_duty = variant == 1 ? 0 : 40;  // variant 1: shorting only
+    // The hill hold's position loop is tested with the vehicle (tests/hil): this massless wheel would
+    // only show its quantisation limit cycle.
+    p.hold_position_duty_max = 0;
     Rig r(p);
     r.mode(Mode::kAuto);
     r.wheels(10, 10);
@@ -580,7 +583,9 @@ TEST(Controller, HoldAtSpeedBrakesActivelyThenShorts) {
 // Tests the encoder fallback: with the IMU invalid the active braking ends when the side's wheel speed has
 // fallen to hold_release_radps, and HOLD entered slower than hold_brake_min_radps only shorts.
 TEST(Controller, HoldBrakingWithoutImuFollowsTheEncoders) {
-  Rig r;
+  ControllerParams p = test_params();
+  p.hold_position_duty_max = 0;  // as in HoldAtSpeedBrakesActivelyThenShorts
+  Rig r(p);
   r.mode(Mode::kAuto);
   r.wheels(10, 10);
   r.run_ms(800, true);

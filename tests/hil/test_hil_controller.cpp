@@ -315,6 +315,27 @@ TEST(HilFirmware, InProcessAndHilTrajectoriesAgree) {
   std::printf("in-process vs HIL over %.2f m: max position difference %.4f m, heading %.4f rad\n", path, max_err, max_yaw_err);
 }
 
+// Tests hill hold as flashed: HOLD commanded at 0.6 m/s up a 27 % (15°) grade; the rover stands within
+// 0.5 s and holds its place (< 5 mm over the next second) instead of rolling back down.
+TEST(HilFirmware, HoldOnASlopeHoldsThePosition) {
+  HIL_REQUIRE_FIRMWARE(fw);
+  HilRig rig(fw, base_toml("hill_hold", 1.0, "[terrain]\ntype = \"plane\"\ngrade_x = 0.27\nfriction_coeff = 0.8\n") +
+                     "[[drive]]\nduration_s = 2\nomega_left_radps = 8\nomega_right_radps = 8\n"
+                     "[[drive]]\nduration_s = 8\nhold = true\n");
+  rig.run_to(2.0);
+  ASSERT_GT(rig.sim->vehicle().state().vx_mps, 0.4);
+  const StopTrace s = trace_stop(rig, 2.6);
+  const double x0 = rig.sim->vehicle().state().x_m;
+  rig.run_to(3.6);
+  const double drift = rig.sim->vehicle().state().x_m - x0;
+  ASSERT_GT(s.t_stand, 0) << "never came to rest";
+  EXPECT_LE(s.t_stand - 2.0, 0.5);
+  EXPECT_LT(std::abs(drift), 0.005);
+  EXPECT_EQ(rig.telemetry().mode, static_cast<uint8_t>(core::proto::Mode::kHold));
+  std::printf("HOLD at 0.6 m/s up 27 %%: at rest %.3f s later, %.1f mm in the next second\n", s.t_stand - 2.0,
+              1e3 * drift);
+}
+
 // Tests the firmware's VL53L0X driver against the emulated part: the init runs ST's sequence (tuning
 // settings, reference SPADs, VHV and phase calibration: exactly two calibrations), every single shot is
 // started with the stop variable written back, none before the init was complete, and the scan streams

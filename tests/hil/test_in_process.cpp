@@ -344,15 +344,16 @@ TEST(Scenario, JoystickKeysAreChecked) {
 // after that the rover came to rest (< 2 cm/s from then on) and its smallest forward speed.
 struct StopResult {
   double stand_s = -1, min_vx = 1e9;
+  double x_at_0p6_m = 0, x_end_m = 0;  // the chassis x 0.6 s after the silence / hold, and at the end
   bool active_braking = false;
 };
-StopResult stop_in_process(const core::ControllerParams& cp, bool hold, double phase_s) {
+StopResult stop_in_process(const core::ControllerParams& cp, bool hold, double phase_s, double grade_x = 0) {
   const std::string drive = hold ? "[[drive]]\nduration_s = " + std::to_string(2.0 + phase_s) +
                                        "\nomega_left_radps = 8\nomega_right_radps = 8\n[[drive]]\nduration_s = 8\nhold = true\n"
                                  : "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n";
   sim::Scenario sc = sim::load_scenario_text(
       "[scenario]\nname = \"core_stop\"\nduration_s = 10\nseed = 7\n[terrain]\ntype = \"plane\"\n"
-      "friction_coeff = 0.8\n[sensors.scanner]\nenabled = false\n[controller]\ntype = \"core\"\nsend_gains = true\n" + drive,
+      "grade_x = " + std::to_string(grade_x) + "\nfriction_coeff = 0.8\n[sensors.scanner]\nenabled = false\n[controller]\ntype = \"core\"\nsend_gains = true\n" + drive,
       "core_stop.toml");
   sim::CoreLoopParams lp;
   lp.controller = cp;
@@ -369,6 +370,8 @@ StopResult stop_in_process(const core::ControllerParams& cp, bool hold, double p
     const sim::VehicleState& v = s.vehicle().state();
     r.active_braking = r.active_braking || ctl.controller().active_braking(0) || ctl.controller().active_braking(1);
     r.min_vx = std::min(r.min_vx, v.vx_mps);
+    if (v.time_s - t0 <= 0.6) r.x_at_0p6_m = v.x_m;
+    r.x_end_m = v.x_m;
     if (std::abs(v.vx_mps) >= 0.02) {
       r.stand_s = -1;
     } else if (r.stand_s < 0) {
@@ -398,6 +401,7 @@ TEST(CoreLoopController, SilentCompanionStandsStillWithin600ms) {
   const StopResult a = stop_in_process(no_slowdown, false, 0.001);
   core::ControllerParams short_only = no_slowdown;
   short_only.hold_reverse_duty = 0;
+  short_only.hold_position_duty_max = 0;
   const StopResult b = stop_in_process(short_only, false, 0.001);
   ASSERT_GT(a.stand_s, 0);
   ASSERT_GT(b.stand_s, 0);
@@ -416,6 +420,7 @@ TEST(CoreLoopController, HoldAtSpeedBrakesActively) {
   const StopResult a = stop_in_process(flashed, true, 0.0);
   core::ControllerParams short_only;
   short_only.hold_reverse_duty = 0;
+  short_only.hold_position_duty_max = 0;
   const StopResult b = stop_in_process(short_only, true, 0.0);
   ASSERT_GT(a.stand_s, 0);
   ASSERT_GT(b.stand_s, 0);
@@ -425,4 +430,25 @@ TEST(CoreLoopController, HoldAtSpeedBrakesActively) {
   EXPECT_GT(b.stand_s, 2 * a.stand_s);
   std::printf("in process, HOLD at 0.6 m/s: at rest after %.3f s with active braking, %.3f s shorting only\n", a.stand_s,
               b.stand_s);
+}
+
+// Tests HOLD on slopes (hill hold): commanded at 0.6 m/s up or down a 10 % or 27 % (15°) grade, the rover
+// stands within 0.5 s and then holds its place (< 5 mm in the next 0.9 s); without the hill hold the
+// shorted motors let it creep down the slope for good.
+TEST(CoreLoopController, HoldOnASlopeStandsAndHolds) {
+  const core::ControllerParams flashed;
+  for (const double grade : {0.1, 0.27, -0.1, -0.27}) {
+    const StopResult a = stop_in_process(flashed, true, 0.0, grade);
+    ASSERT_GT(a.stand_s, 0) << "grade " << grade;
+    EXPECT_LE(a.stand_s, 0.5) << "grade " << grade;
+    EXPECT_LT(std::abs(a.x_end_m - a.x_at_0p6_m), 0.005) << "grade " << grade;
+    std::printf("in process, HOLD at 0.6 m/s on grade %+.2f: at rest after %.3f s, %.1f mm in the next 0.9 s, "
+                "min vx %.3f m/s\n", grade, a.stand_s, 1e3 * (a.x_end_m - a.x_at_0p6_m), a.min_vx);
+  }
+  core::ControllerParams no_hill_hold;
+  no_hill_hold.hold_position_duty_max = 0;
+  const StopResult c = stop_in_process(no_hill_hold, true, 0.0, 0.27);
+  EXPECT_LT(c.stand_s, 0) << "shorted motors alone held on 27 %";
+  EXPECT_GT(std::abs(c.x_end_m - c.x_at_0p6_m), 0.05);
+  std::printf("in process, 27 %% uphill without hill hold: %.0f mm in 0.9 s\n", 1e3 * (c.x_end_m - c.x_at_0p6_m));
 }
