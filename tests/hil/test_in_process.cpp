@@ -382,6 +382,13 @@ StopResult stop_in_process(const core::ControllerParams& cp, bool hold, double p
   return r;
 }
 
+// p with HOLD reduced to shorted motors: no active braking, no hill hold (the comparison the tests quote).
+core::ControllerParams shorting_only(core::ControllerParams p) {
+  p.hold_reverse_duty = 0;
+  p.hold_position_duty_max = 0;
+  return p;
+}
+
 // Tests the link failsafe in process (the same core::Controller as the firmware, so its parameters can be
 // varied): silent at any phase of the 0.1 s command period, the rover is at rest within 0.6 s and does not
 // back up; without the link slowdown it is not (HOLD at 0.5 s and ~0.1 s of braking), and shorting alone
@@ -399,10 +406,7 @@ TEST(CoreLoopController, SilentCompanionStandsStillWithin600ms) {
   core::ControllerParams no_slowdown;
   no_slowdown.link_slowdown_ms = 0;
   const StopResult a = stop_in_process(no_slowdown, false, 0.001);
-  core::ControllerParams short_only = no_slowdown;
-  short_only.hold_reverse_duty = 0;
-  short_only.hold_position_duty_max = 0;
-  const StopResult b = stop_in_process(short_only, false, 0.001);
+  const StopResult b = stop_in_process(shorting_only(no_slowdown), false, 0.001);
   ASSERT_GT(a.stand_s, 0);
   ASSERT_GT(b.stand_s, 0);
   EXPECT_TRUE(a.active_braking);
@@ -418,10 +422,7 @@ TEST(CoreLoopController, SilentCompanionStandsStillWithin600ms) {
 TEST(CoreLoopController, HoldAtSpeedBrakesActively) {
   const core::ControllerParams flashed;
   const StopResult a = stop_in_process(flashed, true, 0.0);
-  core::ControllerParams short_only;
-  short_only.hold_reverse_duty = 0;
-  short_only.hold_position_duty_max = 0;
-  const StopResult b = stop_in_process(short_only, true, 0.0);
+  const StopResult b = stop_in_process(shorting_only(core::ControllerParams{}), true, 0.0);
   ASSERT_GT(a.stand_s, 0);
   ASSERT_GT(b.stand_s, 0);
   EXPECT_TRUE(a.active_braking);
