@@ -2,7 +2,7 @@
 #   make demo   install deps if missing, build (release), run the main job
 #   make test   install deps if missing, build (release), run the whole test suite (ctest)
 JOBS ?= $(shell nproc)
-.PHONY: deps configure build demo test test-asan fuzz bench clean navigate-seeds
+.PHONY: deps configure build demo test test-asan fuzz bench clean navigate-seeds mission-seeds
 
 deps:
 	@scripts/install-deps
@@ -14,7 +14,7 @@ build: configure
 	@cmake --build --preset release -j $(JOBS)
 
 demo: build
-	@build/release/georover reproduce --out out/reproduce
+	@build/release/georover mission --out out/mission
 
 test: build
 	@ctest --preset release -j $(JOBS)
@@ -43,6 +43,10 @@ bench: build
 # georover navigate over seeds 1..20 on the shipped scenarios' acceptance goals (the README's table).
 navigate-seeds: build
 	@scripts/navigate-seeds build/release/georover 20
+
+# georover mission over seeds 1..20 on the four mission scenarios, judged by issue 11 §6 (the README's table).
+mission-seeds: build
+	@scripts/mission-seeds build/release/georover 20
 
 clean:
 	rm -rf build out

@@ -134,12 +134,14 @@ Command Executive::step(const Inputs& in) {
   if (in.tipped_over) {
     go(State::kAbort, in, "tipped over");
   } else if (in.telemetry_age_s >= p_.link_lost_abort_s) {
+    why.str("");
     why << "no telemetry for " << in.telemetry_age_s << " s (limit " << p_.link_lost_abort_s << " s)";
     go(State::kAbort, in, why.str());
   } else {
     if (in.goal_failed) ++failed_goals_;
     if (in.goal_reached) failed_goals_ = 0;
     if (failed_goals_ >= p_.failed_goal_limit) {
+      why.str("");
       why << failed_goals_ << " goals in a row unreachable";
       go(State::kAbort, in, why.str());
     }
@@ -163,6 +165,7 @@ Command Executive::step(const Inputs& in) {
     }
   }
   if (state_ == State::kHold && in.t_s - last_trigger_t_s_ >= p_.quiet_s) {
+    why.str("");
     why << "ground quiet for " << p_.quiet_s << " s";
     go(resume_, in, why.str());
   }
@@ -214,9 +217,11 @@ Command Executive::step(const Inputs& in) {
     }
     case State::kInvestigate: {
       if (in.source_uncertainty_m <= p_.investigate_done_m) {
+        why.str("");
         why << "source located within " << in.source_uncertainty_m << " m";
         go(State::kExplore, in, why.str());
       } else if (in.t_s - state_since_s_ >= p_.investigate_budget_s) {
+        why.str("");
         why << "investigation budget " << p_.investigate_budget_s << " s spent (uncertainty " << in.source_uncertainty_m << " m)";
         go(State::kExplore, in, why.str());
       } else if (in.sample_point_here) {
@@ -230,6 +235,7 @@ Command Executive::step(const Inputs& in) {
       if (in.probe_done) {
         go(resume_ == State::kHold ? State::kExplore : resume_, in, "sample taken");
       } else if (in.t_s - sample_started_s_ >= 2.0 * p_.sample_duration_s + 5.0) {
+        why.str("");
         why << "probe gave no result within " << 2.0 * p_.sample_duration_s + 5.0 << " s";
         go(resume_ == State::kHold ? State::kExplore : resume_, in, why.str());
       }
@@ -238,6 +244,7 @@ Command Executive::step(const Inputs& in) {
     case State::kReturn: {
       const double d = std::hypot(in.x_m - home_x_m_, in.y_m - home_y_m_);
       if (d <= p_.home_reached_m) {
+        why.str("");
         why << "home reached (" << d << " m)";
         go(State::kDone, in, why.str());
       }

@@ -66,8 +66,11 @@ HazardSurvey::HazardSurvey(const nav::GridGeometry& grid, const HazardSurveyPara
   if (!e.empty()) throw std::invalid_argument("HazardSurvey: radiation: " + e);
   if (!(params.min_confidence >= 0 && params.min_confidence <= 1))
     throw std::invalid_argument("HazardSurvey: min_confidence: must be a number in [0, 1]");
-  if (!(params.gas_delay_s >= 0 && params.gas_delay_s <= 600))
-    throw std::invalid_argument("HazardSurvey: gas_delay_s: must be a number in [0, 600]");
+  for (const auto& [name, v] : {std::pair<const char*, double>{"gas_delay_s", params.gas_delay_s},
+                                {"temperature_delay_s", params.temperature_delay_s},
+                                {"oxygen_delay_s", params.oxygen_delay_s},
+                                {"h2s_delay_s", params.h2s_delay_s}})
+    if (!(v >= 0 && v <= 600)) throw std::invalid_argument(std::string("HazardSurvey: ") + name + ": must be a number in [0, 600]");
 }
 
 void HazardSurvey::add_pose(double t_s, double x_m, double y_m) { poses_.add(t_s, x_m, y_m); }
@@ -80,14 +83,19 @@ void HazardSurvey::add_gas(double t_s, double methane_ppm, double co_ppm, double
   if (std::isfinite(h2s_ppm)) h2s_.add(x, y, h2s_ppm);
 }
 
+void HazardSurvey::add_h2s(double t_s, double h2s_ppm) {
+  double x, y;
+  if (std::isfinite(h2s_ppm) && pose_at(t_s - p_.h2s_delay_s, x, y)) h2s_.add(x, y, h2s_ppm);
+}
+
 void HazardSurvey::add_oxygen(double t_s, double oxygen_vol_pct) {
   double x, y;
-  if (std::isfinite(oxygen_vol_pct) && pose_at(t_s, x, y)) oxygen_.add(x, y, oxygen_vol_pct);
+  if (std::isfinite(oxygen_vol_pct) && pose_at(t_s - p_.oxygen_delay_s, x, y)) oxygen_.add(x, y, oxygen_vol_pct);
 }
 
 void HazardSurvey::add_temperature(double t_s, double temperature_c) {
   double x, y;
-  if (std::isfinite(temperature_c) && pose_at(t_s, x, y)) temperature_.add(x, y, temperature_c);
+  if (std::isfinite(temperature_c) && pose_at(t_s - p_.temperature_delay_s, x, y)) temperature_.add(x, y, temperature_c);
 }
 
 void HazardSurvey::add_counts(double t_s, double duration_s, double counts) {
@@ -152,7 +160,7 @@ double background(const survey::KernelMap& m, double min_confidence) {
 
 }  // namespace
 
-std::vector<Hazard> HazardSurvey::report() const {
+std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const {
   std::vector<Hazard> out;
   struct Layer {
     HazardKind kind;
@@ -167,7 +175,7 @@ std::vector<Hazard> HazardSurvey::report() const {
                           {HazardKind::kOxygen, &oxygen_, -1, p_.oxygen_min_drop_vol_pct, "%vol"},
                           {HazardKind::kTemperature, &temperature_, +1, p_.temperature_min_excess_c, "C"}};
   for (const Layer& l : layers) {
-    const survey::Extremum e = l.sign > 0 ? l.map->find_max(p_.min_confidence) : l.map->find_min(p_.min_confidence);
+    const survey::Extremum e = l.sign > 0 ? l.map->find_max(p_.min_confidence, where) : l.map->find_min(p_.min_confidence, where);
     if (!e.found) continue;
     const double bg = background(*l.map, p_.min_confidence);
     const double excess = l.sign * (e.value - bg);

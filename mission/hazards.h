@@ -67,6 +67,9 @@ struct HazardSurveyParams {
   double temperature_min_excess_c = 3.0;
   double slope_warn_margin_rad = 0.45;     ///< a slope hazard when the measured margin is below this (rad)
   double gas_delay_s = 3.0;                ///< the lag compensator's delay: gas readings are placed at t − this (s)
+  double temperature_delay_s = 0.0;        ///< temperature readings are placed at t − this (s)
+  double oxygen_delay_s = 0.0;             ///< oxygen readings at t − this (s)
+  double h2s_delay_s = 0.0;                ///< H2S readings at t − this (s)
 };
 
 class HazardSurvey {
@@ -77,6 +80,8 @@ class HazardSurvey {
   void add_pose(double t_s, double x_m, double y_m);
   /// Compensated gas concentrations measured at t (NaN: no reading); placed at t − gas_delay_s.
   void add_gas(double t_s, double methane_ppm, double co_ppm, double h2s_ppm);
+  /// H2S from the electrochemical cell, placed at t − h2s_delay_s (oxygen and temperature likewise).
+  void add_h2s(double t_s, double h2s_ppm);
   void add_oxygen(double t_s, double oxygen_vol_pct);
   void add_temperature(double t_s, double temperature_c);
   /// Geiger pulses counted over (t − duration, t].
@@ -87,7 +92,8 @@ class HazardSurvey {
   void add_seismic(double t_s, double peak_mps2);
 
   /// The hazards found so far (see the file comment). The radiation fit runs here: call it at a slow rate.
-  std::vector<Hazard> report() const;
+  /// `where` (optional) rejects cells a field's extremum cannot lie in (survey::CellFilter).
+  std::vector<Hazard> report(const survey::CellFilter& where = {}) const;
   /// The radiation fit on the counts so far.
   survey::RadiationFit radiation_fit() const;
 

@@ -239,6 +239,16 @@ class NavigateCompanion : public companion::Companion {
   /// The gyro bias the companion removes (rad/s; see NavigateParams::ekf_estimates_bias).
   double gyro_bias_radps() const { return p_.ekf_estimates_bias ? ekf_.gyro_bias_radps() : bias_radps_; }
   double point_period_s() const { return point_period_s_; }
+  /// The body attitude (low-passed accelerometer, REP 103) and whether it is known yet.
+  bool attitude_valid() const { return attitude_valid_; }
+  double roll_rad() const { return roll_rad_; }
+  double pitch_rad() const { return pitch_rad_; }
+  /// The static tip-over margin at the measured attitude for this robot and payload (rad); NaN while the
+  /// attitude is unknown.
+  double tip_margin_rad() const { return attitude_valid_ ? static_tip_margin_rad(tip_model_, roll_rad_, pitch_rad_) : NAN; }
+  /// Rebuilds the costmap from the map now (the executive does so while following; a caller that chooses
+  /// goals from it while the rover stands calls this first).
+  void refresh_costmap() { rebuild_costmap(); }
 
  private:
   enum class Phase : uint8_t { kInitialScan, kPlan, kFollow, kWaitBlocked, kBackOff, kDone };

@@ -42,7 +42,7 @@ namespace {
 
 // Sensor ids: distinct per sensor so every stream has its own seed.
 enum SensorId : uint64_t {
-  kIdEncoder0 = 10, kIdImu = 20, kIdScanner = 30, kIdMethane = 40, kIdCo = 41, kIdH2s = 42, kIdGeiger = 50,
+  kIdLink = 5, kIdEncoder0 = 10, kIdImu = 20, kIdScanner = 30, kIdMethane = 40, kIdCo = 41, kIdH2s = 42, kIdGeiger = 50,
   kIdTemperature = 60,
 };
 
@@ -340,6 +340,16 @@ struct Simulation::Impl : public RoverBoard {
   std::unique_ptr<companion::RobotLink> monitor;  // decodes the uplink for the controller's events
   BoardFrame frame_;
   std::deque<std::pair<double, uint8_t>> downlink;  // send time, byte
+  SensorRandom link_noise{0};  // the serial line's bit errors (seeded in the constructor) ([controller] byte_error_rate)
+  uint64_t link_bytes_corrupted = 0;
+  // One byte through the serial line: with byte_error_rate one of its bits flips.
+  uint8_t through_line(uint8_t b) {
+    if (sc.controller.byte_error_rate > 0 && link_noise.bernoulli(sc.controller.byte_error_rate)) {
+      ++link_bytes_corrupted;
+      return uint8_t(b ^ (1u << unsigned(link_noise.uniform() * 8.0)));
+    }
+    return b;
+  }
   std::vector<uint8_t> tx_scratch;
   Stepper ctl_stepper;   // the scanner the controller steps (the autonomous RangeScanner is idle)
   Vl53l0x ctl_ranger;
@@ -379,6 +389,7 @@ struct Simulation::Impl : public RoverBoard {
         ctl_stepper(s.sensors.scanner.stepper, sensor_seed(seed, kIdScanner, RngStream::kAux)),
         ctl_ranger(s.sensors.scanner.ranger, seed, kIdScanner),
         cone(s.sensors.scanner.ranger, s.obstacles.get(), s.ground.get()) {
+    link_noise = SensorRandom(sensor_seed(seed, kIdLink));
     validate(s.sensors.range_mount);
     if (external) {
       ctl = external;
@@ -733,7 +744,7 @@ struct Simulation::Impl : public RoverBoard {
     tx_scratch.clear();
     comp->advance(t);
     comp->take_tx(tx_scratch);
-    for (uint8_t b : tx_scratch) downlink.push_back({t, b});
+    for (uint8_t b : tx_scratch) downlink.push_back({t, through_line(b)});
     if (sboard) {
       board_tx_scratch.clear();
       comp->take_board_tx(board_tx_scratch);
@@ -811,8 +822,8 @@ struct Simulation::Impl : public RoverBoard {
   }
 
   void uplink(uint8_t byte, double t_s) override {
-    monitor->receive(byte, t_s);
-    comp->receive(byte, t_s);
+    monitor->receive(byte, t_s);  // what the robot sent (the simulator's events)
+    comp->receive(through_line(byte), t_s);
   }
 
   void step(SimObserver* obs) {
@@ -905,6 +916,7 @@ struct Simulation::Impl : public RoverBoard {
     sum.final_x_m = v.x_m, sum.final_y_m = v.y_m, sum.final_yaw_rad = v.yaw_rad;
     sum.final_soc = v.soc;
     sum.geiger_pulses = geiger_total;
+    sum.link_bytes_corrupted = link_bytes_corrupted;
     if (board_monitor) {
       const companion::BoardLinkHealth& h = board_monitor->health();
       sum.board_telemetry = h.telemetry;

@@ -89,6 +89,8 @@ struct RunSummary {
   /// dropped (every class), sequence gaps, and the board's confirmed seismic triggers.
   uint64_t board_telemetry = 0, board_probe_results = 0, board_acks = 0, board_frame_errors = 0, board_seq_gaps = 0;
   uint64_t board_seismic_triggers = 0;
+  /// Bytes the serial line corrupted (both ways; [controller] byte_error_rate).
+  uint64_t link_bytes_corrupted = 0;
   /// The run ended before its duration because RunOptions::stop_requested returned true; the other
   /// fields cover the steps that ran.
   bool stopped_early = false;

@@ -115,6 +115,7 @@ void load_robot(const SchemaReader& r, Scenario& s) {
   s.controller.loop_period_s = r.number(c, "controller", "loop_period_s");
   s.controller.command_period_s = r.number(c, "controller", "command_period_s");
   s.controller.baud = r.number(c, "controller", "baud");
+  s.controller.byte_error_rate = r.number(c, "controller", "byte_error_rate");
   s.controller.send_gains = r.boolean(c, "controller", "send_gains");
 
   const toml::table* sb = r.table("sensor_board");

@@ -68,6 +68,8 @@ struct ControllerLoopSettings {
   double loop_period_s = 0.0025;     ///< the firmware's main-loop period (s) (firmware/config.h: 400 Hz)
   double command_period_s = 0.1;     ///< the companion resends setpoints / a heartbeat this often (s)
   double baud = 115200.0;            ///< serial link bit rate (bit/s), 8N1
+  /// Chance per byte, each way, that the serial line flips one of its bits (line noise) (-).
+  double byte_error_rate = 0.0;
   /// The companion sends the scenario's kp, ki, kd (speed_loop.pid) with SetPidGains at the start; false:
   /// the controller keeps its own defaults (the paper's §4.4 gains).
   bool send_gains = false;

@@ -106,6 +106,7 @@ std::vector<KeySpec> build() {
       num("controller.loop_period_s", "s", "0.0025", 1e-4, 0.05, "core: the firmware's main-loop period (firmware/config.h)"),
       num("controller.command_period_s", "s", "0.1", 0.005, 0.2, "core/hil: the companion resends setpoints or a heartbeat this often"),
       num("controller.baud", "bit/s", "115200", 1200, 2e6, "core/hil: serial link bit rate (8N1)"),
+      num("controller.byte_error_rate", "-", "0", 0, 0.1, "core/hil: chance per byte, each way, that line noise flips one bit"),
       flag("controller.send_gains", "false",
            "core/hil: the companion sends kp, ki, kd with SetPidGains (else the firmware keeps the paper's gains)"),
 

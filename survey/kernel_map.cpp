@@ -94,13 +94,17 @@ double KernelMap::mean_at(double x_m, double y_m) const {
   return mean(c.cx, c.cy);
 }
 
-Extremum KernelMap::find(double min_confidence, int sign) const {
+Extremum KernelMap::find(double min_confidence, int sign, const CellFilter& where) const {
   Extremum e;
   std::size_t best = 0;
   double best_v = 0.0;
   for (int cy = 0; cy < grid_.height_cells; ++cy) {
     for (int cx = 0; cx < grid_.width_cells; ++cx) {
       if (omega_[grid_.index(cx, cy)] <= 0.0 || confidence(cx, cy) < min_confidence) continue;
+      if (where) {
+        const nav::PointXY p = grid_.center(cx, cy);
+        if (!where(p.x_m, p.y_m)) continue;
+      }
       const double v = sign * weighted_mean(cx, cy);
       if (!e.found || v > best_v) {
         e.found = true;
@@ -123,6 +127,7 @@ Extremum KernelMap::find(double min_confidence, int sign) const {
       if (omega_[grid_.index(cx, cy)] <= 0.0 || confidence(cx, cy) < min_confidence) continue;
       if (sign * weighted_mean(cx, cy) < best_v - e.standard_error) continue;
       const nav::PointXY p = grid_.center(cx, cy);
+      if (where && !where(p.x_m, p.y_m)) continue;
       sum_d2 += (p.x_m - c.x_m) * (p.x_m - c.x_m) + (p.y_m - c.y_m) * (p.y_m - c.y_m);
       ++n;
     }

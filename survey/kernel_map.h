@@ -13,6 +13,7 @@
 /// sqrt(spread·W_k)/Ω_k is the standard error of the weighted mean (effective sample count Ω²/W).
 /// Adding is incremental: a reading costs (2·cutoff·σ/resolution)² cell updates.
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,9 @@ struct Extremum {
   double uncertainty_m = 0.0;
 };
 
+/// Accepts a cell by its centre (m).
+using CellFilter = std::function<bool(double x_m, double y_m)>;
+
 class KernelMap {
  public:
   /// Throws std::invalid_argument when a parameter or the grid is invalid.
@@ -68,11 +72,13 @@ class KernelMap {
   /// The cell of the largest weighted mean (find_max) or smallest (find_min) among cells whose confidence is
   /// at least min_confidence, with its uncertainty region (see Extremum). The weighted mean, not the blend with
   /// the prior, so that the edge of the surveyed area does not look like a low.
-  Extremum find_max(double min_confidence) const { return find(min_confidence, +1); }
-  Extremum find_min(double min_confidence) const { return find(min_confidence, -1); }
+  /// A non-empty `where` also excludes the cells whose centre it rejects (e.g. cells the map does not know
+  /// to be free: the kernel reaches through walls, a source cannot lie inside one).
+  Extremum find_max(double min_confidence, const CellFilter& where = {}) const { return find(min_confidence, +1, where); }
+  Extremum find_min(double min_confidence, const CellFilter& where = {}) const { return find(min_confidence, -1, where); }
 
  private:
-  Extremum find(double min_confidence, int sign) const;
+  Extremum find(double min_confidence, int sign, const CellFilter& where) const;
   double spread(std::size_t i) const;
 
   nav::GridGeometry grid_;

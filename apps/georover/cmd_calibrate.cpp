@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/georover/commands.h"
+#include "apps/georover/controller_arg.h"
 #include "apps/georover/options.h"
 #include "apps/georover/scenario_arg.h"
 #include "apps/georover/stop_signals.h"
@@ -33,14 +34,6 @@ struct CalibrateArgs {
   std::optional<uint64_t> seed;
   bool json = false;
 };
-
-std::string default_firmware() {
-#ifdef GEOROVER_DEFAULT_FIRMWARE
-  return GEOROVER_DEFAULT_FIRMWARE;
-#else
-  return "";
-#endif
-}
 
 // The simulator's own χ over the part of the pattern whose gyro readings the fit uses (the companion's
 // gyro_in_fit()): the yaw increments of 1 s windows of the truth against the ideal differential-drive
@@ -109,49 +102,11 @@ void register_calibrate(CLI::App& app, int* exit_code) {
       *exit_code = kExitBadInput;
       return;
     }
-    std::vector<std::string> errors = sim::controller_param_errors(sc);
-    std::unique_ptr<sim::RobotController> ctl;
+    std::unique_ptr<sim::RobotController> ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
+    if (!ctl) return;
 #ifdef GEOROVER_HAVE_HIL
-    hil::HilController* hil_ctl = nullptr;
+    hil::HilController* hil_ctl = dynamic_cast<hil::HilController*>(ctl.get());
 #endif
-    if (a->controller == "hil") {
-#ifdef GEOROVER_HAVE_HIL
-      hil::HilParams hp;
-      hp.firmware = a->firmware.empty() ? default_firmware() : a->firmware;
-      if (hp.firmware.empty()) {
-        std::cerr << who << ": no firmware given (--firmware PATH) and this build has no firmware target\n";
-        *exit_code = kExitBadInput;
-        return;
-      }
-      try {
-        hil::Avr probe(hp.firmware);
-        if (errors.empty()) errors = hil::flashed_param_mismatches(sc, hil::read_flashed_params(probe), "the firmware " + hp.firmware);
-        if (errors.empty()) {
-          auto h = std::make_unique<hil::HilController>(hp, sc);
-          hil_ctl = h.get();
-          ctl = std::move(h);
-        }
-      } catch (const hil::FirmwareError& e) {
-        std::cerr << who << ": " << e.what() << "\n";
-        *exit_code = kExitBadInput;
-        return;
-      }
-#else
-      std::cerr << who << ": --controller hil: this build has no HIL support\n";
-      *exit_code = kExitBadInput;
-      return;
-#endif
-    } else if (!a->firmware.empty()) {
-      std::cerr << who << ": --firmware: only with --controller hil\n";
-      *exit_code = kExitBadInput;
-      return;
-    }
-    if (!errors.empty()) {
-      for (const std::string& e : errors) std::cerr << who << ": " << e << "\n";
-      *exit_code = kExitBadInput;
-      return;
-    }
-    if (!ctl) ctl = std::make_unique<sim::CoreLoopController>(sim::core_loop_params(sc));
 
     // The companion gets what a companion of this robot is configured with: its link constants and, as the
     // scripted companion, the scenario's command period, scan and PID gains.

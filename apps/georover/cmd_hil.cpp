@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/georover/commands.h"
+#include "apps/georover/controller_arg.h"
 #include "apps/georover/stop_signals.h"
 #include "apps/georover/options.h"
 #include "apps/georover/progress.h"
@@ -28,14 +29,6 @@ struct HilArgs {
   bool json = false;
   bool profile = false;
 };
-
-std::string default_firmware() {
-#ifdef GEOROVER_DEFAULT_FIRMWARE
-  return GEOROVER_DEFAULT_FIRMWARE;
-#else
-  return "";
-#endif
-}
 
 }  // namespace
 

@@ -17,6 +17,7 @@
 
 #include "apps/georover/cmd_navigate.h"
 #include "apps/georover/commands.h"
+#include "apps/georover/controller_arg.h"
 #include "apps/georover/options.h"
 #include "apps/georover/scenario_arg.h"
 #include "apps/georover/sim_log.h"
@@ -27,10 +28,6 @@
 #include "sim/runner.h"
 #include "sim/scenario.h"
 #include "telemetry/csv_writer.h"
-#ifdef GEOROVER_HAVE_HIL
-#include "hil/flashed_params.h"
-#include "hil/hil_controller.h"
-#endif
 
 namespace georover_cli {
 
@@ -50,14 +47,6 @@ struct NavigateArgs {
   bool json = false;
   bool no_log = false;
 };
-
-std::string default_firmware() {
-#ifdef GEOROVER_DEFAULT_FIRMWARE
-  return GEOROVER_DEFAULT_FIRMWARE;
-#else
-  return "";
-#endif
-}
 
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
@@ -229,42 +218,8 @@ void register_navigate(CLI::App& app, int* exit_code) {
         return;
       }
     }
-    std::vector<std::string> errors = sim::controller_param_errors(sc);
-    std::unique_ptr<sim::RobotController> ctl;
-    if (a->controller == "hil") {
-#ifdef GEOROVER_HAVE_HIL
-      hil::HilParams hp;
-      hp.firmware = a->firmware.empty() ? default_firmware() : a->firmware;
-      if (hp.firmware.empty()) {
-        std::cerr << who << ": no firmware given (--firmware PATH) and this build has no firmware target\n";
-        *exit_code = kExitBadInput;
-        return;
-      }
-      try {
-        hil::Avr probe(hp.firmware);
-        if (errors.empty()) errors = hil::flashed_param_mismatches(sc, hil::read_flashed_params(probe), "the firmware " + hp.firmware);
-        if (errors.empty()) ctl = std::make_unique<hil::HilController>(hp, sc);
-      } catch (const hil::FirmwareError& e) {
-        std::cerr << who << ": " << e.what() << "\n";
-        *exit_code = kExitBadInput;
-        return;
-      }
-#else
-      std::cerr << who << ": --controller hil: this build has no HIL support\n";
-      *exit_code = kExitBadInput;
-      return;
-#endif
-    } else if (!a->firmware.empty()) {
-      std::cerr << who << ": --firmware: only with --controller hil\n";
-      *exit_code = kExitBadInput;
-      return;
-    }
-    if (!errors.empty()) {
-      for (const std::string& e : errors) std::cerr << who << ": " << e << "\n";
-      *exit_code = kExitBadInput;
-      return;
-    }
-    if (!ctl) ctl = std::make_unique<sim::CoreLoopController>(sim::core_loop_params(sc));
+    std::unique_ptr<sim::RobotController> ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
+    if (!ctl) return;
 
     std::unique_ptr<nav::NavigateCompanion> comp;
     try {

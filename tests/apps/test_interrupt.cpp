@@ -41,13 +41,15 @@ struct Child {
   std::string log() const { return dir + "/log"; }
 };
 
-Child start_sim(const std::string& name, const std::vector<std::string>& extra = {}) {
+// `georover ARGS… --out DIR/log` in a child process.
+Child start_cli(const std::string& name, std::vector<std::string> args) {
   Child c;
   c.dir = ::testing::TempDir() + "/georover_interrupt_" + name;
   fs::remove_all(c.dir);
   fs::create_directories(c.dir);
-  std::vector<std::string> args = {"georover", "sim", "mine_gallery", "--duration", "86400", "--json", "--out", c.log()};
-  args.insert(args.end(), extra.begin(), extra.end());
+  args.insert(args.begin(), "georover");
+  args.push_back("--out");
+  args.push_back(c.log());
   c.pid = fork();
   if (c.pid == 0) {
     const int out = ::open((c.dir + "/stdout").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -65,6 +67,12 @@ Child start_sim(const std::string& name, const std::vector<std::string>& extra =
     _exit(127);
   }
   return c;
+}
+
+Child start_sim(const std::string& name, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {"sim", "mine_gallery", "--duration", "86400", "--json"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return start_cli(name, args);
 }
 
 // Runs `sql` (one integer or real result) on the database; NaN if it cannot (not there yet, locked).
@@ -218,6 +226,60 @@ TEST(Interrupt, Sigkill9KeepsCommittedData) {
   // Events reach the file as they happen, committed with the samples: at least those in the database.
   EXPECT_GE(double(check_csv(c.log() + "/events.csv").first), query(db, "SELECT COUNT(*) FROM events", true));
   EXPECT_GE(check_csv(c.log() + "/events.csv").first, 1u);
+}
+
+// Waits (at most `wall_s`) until the running mission's log holds readings up to simulated time t_s.
+bool wait_for_mission(const Child& c, double t_s, double wall_s) {
+  const auto deadline = Clock::now() + std::chrono::duration<double>(wall_s);
+  while (Clock::now() < deadline) {
+    if (query(c.log() + "/log.sqlite", "SELECT MAX(t_s) FROM mission_readings") >= t_s) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+// Tests that after `kill -9` during a mission the SQLite log opens, passes integrity_check and holds every
+// reading row (10 Hz) up to the last simulated second the CSV reached, with the decisions made until then
+// (the mission started after the gas sensors' warm-up, the drift's water sample taken at about 110 s).
+TEST(Interrupt, Sigkill9DuringAMissionKeepsItsLog) {
+  const Child c = start_cli("mission_kill", {"mission", "mine_mission", "--json"});
+  ASSERT_TRUE(wait_for_mission(c, 130.0, 30.0)) << slurp(c.dir + "/stderr");
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  ASSERT_EQ(kill(c.pid, SIGKILL), 0);
+  EXPECT_EQ(wait_exit(c).signal, SIGKILL);
+  const std::string db = c.log() + "/log.sqlite";
+  EXPECT_EQ(query_text(db, "PRAGMA integrity_check"), "ok");
+  const double last_t = query(db, "SELECT MAX(t_s) FROM mission_readings", true);
+  const auto [rows, csv_last_t] = check_csv(c.log() + "/mission_readings.csv");
+  ASSERT_GT(rows, 0u);
+  EXPECT_GE(last_t, csv_last_t - 1.0) << "the database lags the CSV by more than a simulated second";
+  EXPECT_GE(last_t, 130.0);
+  // Every reading row up to there: one per 0.1 s from the first.
+  EXPECT_NEAR(query(db, "SELECT COUNT(*) FROM mission_readings", true), std::floor(last_t * 10.0) + 1.0, 1.0);
+  EXPECT_EQ(query(db, "SELECT COUNT(*) FROM decisions WHERE to_state = 'EXPLORE' AND reason = 'mission started'", true), 1.0);
+  EXPECT_GE(query(db, "SELECT COUNT(*) FROM decisions WHERE reason LIKE 'sample ''drift water'' taken%'", true), 1.0);
+  EXPECT_GE(query(db, "SELECT COUNT(*) FROM samples", true), 50.0 * 120.0);
+  check_csv(c.log() + "/decisions.csv");
+}
+
+// Tests that Ctrl-C during a mission ends it with every output written: the summary (status
+// "interrupted"), report.html, the map and a closed SQLite log.
+TEST(Interrupt, SigintDuringAMissionWritesTheReport) {
+  const Child c = start_cli("mission_int", {"mission", "mine_mission", "--json"});
+  ASSERT_TRUE(wait_for_mission(c, 80.0, 30.0)) << slurp(c.dir + "/stderr");
+  ASSERT_EQ(kill(c.pid, SIGINT), 0);
+  const Exit e = wait_exit(c);
+  EXPECT_EQ(e.code, 130) << slurp(c.dir + "/stderr");
+  const auto j = nlohmann::json::parse(slurp(c.dir + "/stdout"));
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_EQ(j["interrupted"], "SIGINT");
+  for (const char* f : {"report.html", "map.pgm", "map.yaml", "hazards.csv", "probe_samples.csv", "decisions.csv"})
+    EXPECT_TRUE(fs::exists(c.log() + "/" + f)) << f;
+  const std::string db = c.log() + "/log.sqlite";
+  EXPECT_FALSE(fs::exists(db + "-wal"));
+  EXPECT_EQ(query_text(db, "PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(nlohmann::json::parse(query_text(db, "SELECT value FROM run WHERE key = 'summary'"))["status"], "interrupted");
+  EXPECT_GE(query(db, "SELECT COUNT(*) FROM map"), 1.0);
 }
 
 // Tests that the run states its estimated log size (stderr line and JSON), and that it is within
