@@ -204,14 +204,16 @@ Command Executive::step(const Inputs& in) {
         break;
       }
       const std::string warn = warning_reason(in.readings);
-      if (!warn.empty()) {
-        const bool seen = std::any_of(investigated_.begin(), investigated_.end(), [&](const auto& p) {
-          return std::hypot(p.first - in.x_m, p.second - in.y_m) < 2.0;
-        });
-        if (!seen) {
-          investigated_.emplace_back(in.x_m, in.y_m);
-          go(State::kInvestigate, in, warn + ": investigate");
-        }
+      auto seen = [&](double x, double y) {
+        return std::any_of(investigated_.begin(), investigated_.end(),
+                           [&](const auto& p) { return std::hypot(p.first - x, p.second - y) < 2.0; });
+      };
+      if (!warn.empty() && !seen(in.x_m, in.y_m)) {
+        investigated_.emplace_back(in.x_m, in.y_m);
+        go(State::kInvestigate, in, warn + ": investigate");
+      } else if (!in.anomaly.empty() && !seen(in.anomaly_x_m, in.anomaly_y_m)) {
+        investigated_.emplace_back(in.anomaly_x_m, in.anomaly_y_m);
+        go(State::kInvestigate, in, in.anomaly + ": investigate");
       }
       break;
     }
@@ -246,6 +248,10 @@ Command Executive::step(const Inputs& in) {
       if (d <= p_.home_reached_m) {
         why.str("");
         why << "home reached (" << d << " m)";
+        go(State::kDone, in, why.str());
+      } else if (in.home_goal_reached && in.home_goal_offset_m > 0) {
+        why.str("");
+        why << "home is blocked in the map: stopped " << d << " m from it, at the nearest place the planner accepts";
         go(State::kDone, in, why.str());
       }
       break;

@@ -91,6 +91,15 @@ struct Inputs {
   bool goal_reached = false;         ///< the current goal was reached in this step
   /// INVESTIGATE: the current source estimate's 1σ radius (m); inf while there is none.
   double source_uncertainty_m = 1e9;
+  /// An anomaly the survey sees but has not located well (below any warning level, e.g. a hot spot of a few
+  /// degrees): its one-line description (empty: none) and where it seems to be. EXPLORE investigates it as it
+  /// does a warning.
+  std::string anomaly;
+  double anomaly_x_m = 0.0, anomaly_y_m = 0.0;
+  /// RETURN: the navigation reached the place it was sent to as home — home itself, or, when home is blocked
+  /// in the rover's map, the nearest place to it the planner accepts.
+  bool home_goal_reached = false;
+  double home_goal_offset_m = 0.0;   ///< that place's distance from home (m)
   bool sample_point_here = false;    ///< a [[mission.sample]] point (or an anomaly) is within reach now
   bool probe_done = false;           ///< the probe reported its result
 };

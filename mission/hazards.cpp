@@ -78,24 +78,32 @@ void HazardSurvey::add_pose(double t_s, double x_m, double y_m) { poses_.add(t_s
 void HazardSurvey::add_gas(double t_s, double methane_ppm, double co_ppm, double h2s_ppm) {
   double x, y;
   if (!pose_at(t_s - p_.gas_delay_s, x, y)) return;
-  if (std::isfinite(methane_ppm)) methane_.add(x, y, methane_ppm);
-  if (std::isfinite(co_ppm)) co_.add(x, y, co_ppm);
-  if (std::isfinite(h2s_ppm)) h2s_.add(x, y, h2s_ppm);
+  if (std::isfinite(methane_ppm)) methane_.add(x, y, methane_ppm), keep(0, t_s, x, y, methane_ppm);
+  if (std::isfinite(co_ppm)) co_.add(x, y, co_ppm), keep(1, t_s, x, y, co_ppm);
+  if (std::isfinite(h2s_ppm)) h2s_.add(x, y, h2s_ppm), keep(2, t_s, x, y, h2s_ppm);
 }
 
 void HazardSurvey::add_h2s(double t_s, double h2s_ppm) {
   double x, y;
-  if (std::isfinite(h2s_ppm) && pose_at(t_s - p_.h2s_delay_s, x, y)) h2s_.add(x, y, h2s_ppm);
+  if (std::isfinite(h2s_ppm) && pose_at(t_s - p_.h2s_delay_s, x, y)) h2s_.add(x, y, h2s_ppm), keep(2, t_s, x, y, h2s_ppm);
 }
 
 void HazardSurvey::add_oxygen(double t_s, double oxygen_vol_pct) {
   double x, y;
-  if (std::isfinite(oxygen_vol_pct) && pose_at(t_s - p_.oxygen_delay_s, x, y)) oxygen_.add(x, y, oxygen_vol_pct);
+  if (std::isfinite(oxygen_vol_pct) && pose_at(t_s - p_.oxygen_delay_s, x, y))
+    oxygen_.add(x, y, oxygen_vol_pct), keep(3, t_s, x, y, oxygen_vol_pct);
 }
 
 void HazardSurvey::add_temperature(double t_s, double temperature_c) {
   double x, y;
-  if (std::isfinite(temperature_c) && pose_at(t_s - p_.temperature_delay_s, x, y)) temperature_.add(x, y, temperature_c);
+  if (std::isfinite(temperature_c) && pose_at(t_s - p_.temperature_delay_s, x, y))
+    temperature_.add(x, y, temperature_c), keep(4, t_s, x, y, temperature_c);
+}
+
+void HazardSurvey::keep(int k, double t_s, double x, double y, double v) {
+  if (t_s - fit_last_t_[k] < p_.fit_sample_period_s) return;
+  fit_last_t_[k] = t_s;
+  fit_samples_[k].push_back(survey::FieldSample{x, y, v});
 }
 
 void HazardSurvey::add_counts(double t_s, double duration_s, double counts) {
@@ -168,12 +176,13 @@ std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const 
     int sign;
     double min_excess;
     const char* unit;
+    int index;  // fit_samples_
   };
-  const Layer layers[] = {{HazardKind::kMethane, &methane_, +1, p_.methane_min_excess_ppm, "ppm"},
-                          {HazardKind::kCo, &co_, +1, p_.co_min_excess_ppm, "ppm"},
-                          {HazardKind::kH2s, &h2s_, +1, p_.h2s_min_excess_ppm, "ppm"},
-                          {HazardKind::kOxygen, &oxygen_, -1, p_.oxygen_min_drop_vol_pct, "%vol"},
-                          {HazardKind::kTemperature, &temperature_, +1, p_.temperature_min_excess_c, "C"}};
+  const Layer layers[] = {{HazardKind::kMethane, &methane_, +1, p_.methane_min_excess_ppm, "ppm", 0},
+                          {HazardKind::kCo, &co_, +1, p_.co_min_excess_ppm, "ppm", 1},
+                          {HazardKind::kH2s, &h2s_, +1, p_.h2s_min_excess_ppm, "ppm", 2},
+                          {HazardKind::kOxygen, &oxygen_, -1, p_.oxygen_min_drop_vol_pct, "%vol", 3},
+                          {HazardKind::kTemperature, &temperature_, +1, p_.temperature_min_excess_c, "C", 4}};
   for (const Layer& l : layers) {
     const survey::Extremum e = l.sign > 0 ? l.map->find_max(p_.min_confidence, where) : l.map->find_min(p_.min_confidence, where);
     if (!e.found) continue;
@@ -189,6 +198,22 @@ std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const 
     h.uncertainty_m = e.uncertainty_m;
     std::ostringstream note;
     note << "background " << bg << " " << l.unit << ", standard error " << e.standard_error;
+    if (p_.fit_sources) {
+      survey::FieldFitParams fp = p_.fit;
+      fp.sign = l.sign;
+      fp.min_amplitude = l.min_excess;
+      const survey::FieldFit f = survey::fit_field_source(fit_samples_[l.index], e.x_m, e.y_m, fp);
+      if (f.ok && (!where || where(f.x_m, f.y_m))) {
+        h.x_m = f.x_m;
+        h.y_m = f.y_m;
+        h.peak = f.peak;
+        h.uncertainty_m = f.uncertainty_m;
+        note << "; Gaussian fit: width " << f.width_m << " m, amplitude " << f.amplitude << " " << l.unit << " over "
+             << f.background << ", " << f.samples << " readings";
+      } else {
+        note << "; layer extremum (no source fit)";
+      }
+    }
     h.note = note.str();
     out.push_back(h);
   }

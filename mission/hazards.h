@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "nav/grid.h"
+#include "survey/field_fit.h"
 #include "survey/kernel_map.h"
 #include "survey/radiation_fit.h"
 
@@ -70,6 +71,10 @@ struct HazardSurveyParams {
   double temperature_delay_s = 0.0;        ///< temperature readings are placed at t − this (s)
   double oxygen_delay_s = 0.0;             ///< oxygen readings at t − this (s)
   double h2s_delay_s = 0.0;                ///< H2S readings at t − this (s)
+  /// Readings kept for the source fit: at most one per this per quantity (s), > 0.
+  double fit_sample_period_s = 0.5;
+  bool fit_sources = true;                 ///< refine each field's extremum by survey::fit_field_source
+  survey::FieldFitParams fit;              ///< (sign and min_amplitude are set per quantity)
 };
 
 class HazardSurvey {
@@ -107,7 +112,11 @@ class HazardSurvey {
   HazardSurveyParams p_;
   PoseHistory poses_;
   survey::KernelMap methane_, co_, h2s_, oxygen_, temperature_;
+  void keep(int k, double t_s, double x, double y, double v);
   std::vector<survey::CountSample> counts_;
+  // Readings for the source fits, per field quantity (methane, co, h2s, oxygen, temperature).
+  std::vector<survey::FieldSample> fit_samples_[5];
+  double fit_last_t_[5] = {-1e300, -1e300, -1e300, -1e300, -1e300};
   double worst_margin_rad_ = 1e9, worst_margin_x_ = 0, worst_margin_y_ = 0, worst_margin_t_ = 0;
   std::vector<Hazard> seismic_;
 };

@@ -53,7 +53,7 @@ nav::GridGeometry survey_grid(const nav::GridGeometry& map) {
 }
 
 const char* task_name(int t) {
-  static const char* names[] = {"none", "frontier", "sample", "investigate", "home"};
+  static const char* names[] = {"none", "frontier", "sample", "investigate", "home", "escape"};
   return names[t];
 }
 
@@ -85,7 +85,8 @@ std::string check(const MissionParams& p) {
                                 {"investigate_ring_points", double(p.investigate_ring_points), 3, 64},
                                 {"keep_out_ahead_m", p.keep_out_ahead_m, 0.1, 20},
                                 {"keep_out_radius_m", p.keep_out_radius_m, 0.05, 20},
-                                {"report_period_s", p.report_period_s, 0.1, 600}});
+                                {"report_period_s", p.report_period_s, 0.1, 600},
+                                {"home_search_m", p.home_search_m, 0, 5}});
   if (!e.empty()) return e;
   for (const auto& [name, v] : {std::pair<const char*, double>{"methane_r0_ohm", p.methane_r0_ohm}, {"co_r0_ohm", p.co_r0_ohm}})
     if (!std::isnan(v) && !(v >= 1 && v <= 1e8)) return std::string(name) + ": must be a number in [1, 1e8] ohm or unset (got " + std::to_string(v) + ")";
@@ -262,6 +263,14 @@ void MissionCompanion::on_telemetry(double t_s) {
   }
 
   // Temperature, attitude.
+  // Where the rover last stood on ground the planner accepts (once a second).
+  if (t_s - last_passable_check_s_ >= 1.0 && nav_->costmap().geometry().width_cells > 0) {
+    last_passable_check_s_ = t_s;
+    if (nav_->costmap().cost_at(nav::PointXY{q.x_m, q.y_m}) < p_.nav.planner.blocked_cost) {
+      last_passable_ = nav::PointXY{q.x_m, q.y_m};
+      has_passable_ = true;
+    }
+  }
   // Temperature through the probe's lag compensation (in kelvin: the compensator clamps at 0).
   readings_.at_robot.temperature_c = r.temperature_c;
   if (std::isfinite(r.temperature_c)) {
@@ -446,11 +455,14 @@ void MissionCompanion::check_goal(double t_s, double dt_s) {
   if (ok) {
     goal_reached_ = true;
   } else {
-    goal_failed_ = true;
+    // A frontier or an investigation point the rover cannot reach is the explorer's business (blacklisted,
+    // retried when the map changes); the executive counts the goals the mission needs: home and samples.
+    goal_failed_ = goal_failed_ || task == Task::kHome || task == Task::kSample;
     std::ostringstream s;
     s << task_name(int(task)) << " goal (" << task_goal_.x_m << ", " << task_goal_.y_m << ") " << nav::to_string(st) << ": " << reason;
     log_action(t_s, s.str());
   }
+  if (task == Task::kHome && ok) home_goal_reached_ = true;
   switch (task) {
     case Task::kFrontier:
       if (!ok) explorer_.report_unreachable(nav_->grid(), task_goal_);
@@ -464,6 +476,7 @@ void MissionCompanion::check_goal(double t_s, double dt_s) {
       break;
     case Task::kInvestigate:
     case Task::kHome:
+    case Task::kEscape:
     case Task::kNone:
       break;
   }
@@ -477,6 +490,19 @@ double MissionCompanion::source_uncertainty_m() const {
 }
 
 void MissionCompanion::start_investigation(double t_s) {
+  if (pending_anomaly_ >= 0 && size_t(pending_anomaly_) < hazards_.size()) {
+    // The survey's anomaly: its kind, around its estimate.
+    const Hazard& h = hazards_[size_t(pending_anomaly_)];
+    inv_kind_ = h.kind;
+    inv_centre_ = nav::PointXY{h.x_m, h.y_m};
+    investigated_.push_back(Investigated{h.kind, h.x_m, h.y_m});
+    inv_ring_ = 0;
+    inv_points_.clear();
+    std::ostringstream s;
+    s << "investigate the " << to_string(inv_kind_) << " anomaly around (" << h.x_m << ", " << h.y_m << ")";
+    log_action(t_s, s.str());
+    return;
+  }
   const Readings& r = readings_.at_robot;
   const Thresholds& th = p_.spec.executive.thresholds;
   // The kind the executive's warning was about (its order), and where the reading came from.
@@ -493,6 +519,7 @@ void MissionCompanion::start_investigation(double t_s) {
     x = q.x_m, y = q.y_m;
   }
   inv_centre_ = nav::PointXY{x, y};
+  investigated_.push_back(Investigated{inv_kind_, x, y});
   inv_ring_ = 0;
   inv_points_.clear();
   refresh_report();
@@ -535,6 +562,15 @@ void MissionCompanion::next_investigation_point(double t_s) {
 
 void MissionCompanion::keep_out_ahead(double t_s, const std::string& why) {
   const nav::Pose2d q = nav_->pose();
+  // Only what lies ahead of a rover moving on: a standing or turning rover would ring itself with zones.
+  if (std::fabs(nav_->last_command().v_mps) < 0.02) return;
+  for (const nav::Polygon& z : keep_out_)
+    if (!z.vertices.empty()) {
+      double cx = 0, cy = 0;
+      for (const nav::PointXY& v : z.vertices) cx += v.x_m, cy += v.y_m;
+      cx /= double(z.vertices.size()), cy /= double(z.vertices.size());
+      if (std::hypot(cx - q.x_m, cy - q.y_m) < p_.keep_out_ahead_m + p_.keep_out_radius_m) return;  // one is there
+    }
   // The direction it was going: its heading, or back along the path when reversing.
   const double dir = nav_->last_command().v_mps < 0 ? q.yaw_rad + kPi : q.yaw_rad;
   const double cx = q.x_m + p_.keep_out_ahead_m * std::cos(dir), cy = q.y_m + p_.keep_out_ahead_m * std::sin(dir);
@@ -545,6 +581,59 @@ void MissionCompanion::keep_out_ahead(double t_s, const std::string& why) {
   std::ostringstream s;
   s << why << ": keep-out zone r " << p_.keep_out_radius_m << " m at (" << cx << ", " << cy << ")";
   log_action(t_s, s.str());
+}
+
+void MissionCompanion::go_home(double t_s, const std::string& why) {
+  // Home, or — when the map now puts home in an obstacle's reach — the nearest cell within home_search_m the
+  // planner accepts and the rover can reach.
+  nav_->refresh_costmap();
+  home_goal_ = home_;
+  const nav::Costmap& c = nav_->costmap();
+  if (c.cost_at(home_) >= p_.nav.planner.blocked_cost) {
+    const nav::GridGeometry& g = c.geometry();
+    const nav::Pose2d q = nav_->pose();
+    const std::vector<float> cost = nav::travel_costs(c, nav::PointXY{q.x_m, q.y_m}, p_.frontier.cost_weight, p_.nav.planner.blocked_cost);
+    double best = INFINITY;
+    const int r = int(std::ceil(p_.home_search_m / g.resolution_m));
+    nav::CellXY h;
+    if (g.cell_of(home_.x_m, home_.y_m, h))
+      for (int dy = -r; dy <= r; ++dy)
+        for (int dx = -r; dx <= r; ++dx) {
+          const int cx = h.cx + dx, cy = h.cy + dy;
+          if (!g.contains(cx, cy) || c.cost(cx, cy) >= p_.nav.planner.blocked_cost || !std::isfinite(cost[g.index(cx, cy)])) continue;
+          const nav::PointXY p = g.center(cx, cy);
+          const double d = std::hypot(p.x_m - home_.x_m, p.y_m - home_.y_m);
+          if (d <= p_.home_search_m && d < best) best = d, home_goal_ = p;
+        }
+    if (std::isfinite(best))
+      log_action(t_s, fmt("home (%.2f, %.2f) is blocked in the map: going to the nearest reachable place, %.2f m from it",
+                          home_.x_m, home_.y_m, best));
+  }
+  give_goal(Task::kHome, home_goal_, p_.return_goal_timeout_s, why);
+}
+
+void MissionCompanion::radiation_keep_out(double t_s) {
+  // A located gamma source: the disc inside which its dose rate (D1 / r²) exceeds the keep-out level, grown by
+  // the position's uncertainty, is kept out — once the rover stands outside it.
+  const double keep = p_.spec.executive.thresholds.dose_keep_out_usv_h;
+  if (!(keep > 0)) return;
+  for (const Hazard& h : hazards_) {
+    if (h.kind != HazardKind::kRadiation || !(h.uncertainty_m <= p_.spec.executive.investigate_done_m) || !(h.peak > 0)) continue;
+    const double r = std::sqrt(h.peak / keep) + h.uncertainty_m;
+    bool have = false;
+    for (const auto& z : radiation_zones_) have = have || std::hypot(z.first - h.x_m, z.second - h.y_m) < 0.5;
+    if (have) continue;
+    const nav::Pose2d q = nav_->pose();
+    const double clearance = 0.5 * std::hypot(p_.nav.costmap.footprint_length_m, p_.nav.costmap.footprint_width_m);
+    if (std::hypot(q.x_m - h.x_m, q.y_m - h.y_m) < r + clearance) continue;
+    radiation_zones_.emplace_back(h.x_m, h.y_m);
+    keep_out_.push_back(disc(h.x_m, h.y_m, r, 16));
+    nav_->add_keep_out(keep_out_.back());
+    std::ostringstream m;
+    m << "gamma source located at (" << h.x_m << ", " << h.y_m << "), " << h.peak << " uSv/h at 1 m: keep-out r " << r
+      << " m (dose rate above " << keep << " uSv/h inside)";
+    log_action(t_s, m.str());
+  }
 }
 
 void MissionCompanion::advance(double t_s) {
@@ -596,6 +685,29 @@ void MissionCompanion::decide(double t_s) {
     in.sample_point_here = !s.taken && std::hypot(s.x_m - q.x_m, s.y_m - q.y_m) <= p_.sample_reach_m;
   }
   in.probe_done = probe_done_;
+  in.home_goal_reached = home_goal_reached_;
+  in.home_goal_offset_m = std::hypot(home_goal_.x_m - home_.x_m, home_goal_.y_m - home_.y_m);
+  home_goal_reached_ = false;
+  // An anomaly the survey has not located well enough, not yet investigated.
+  pending_anomaly_ = -1;
+  if (exec_.state() == State::kExplore) {
+    for (size_t i = 0; i < hazards_.size() && pending_anomaly_ < 0; ++i) {
+      const Hazard& h = hazards_[i];
+      if (h.kind == HazardKind::kSeismic || h.kind == HazardKind::kSlope) continue;
+      if (!(h.uncertainty_m > p_.spec.executive.investigate_done_m) && std::isfinite(h.uncertainty_m)) continue;
+      const bool done = std::any_of(investigated_.begin(), investigated_.end(), [&](const Investigated& v) {
+        return v.kind == h.kind && std::hypot(v.x_m - h.x_m, v.y_m - h.y_m) < 2.0;
+      });
+      if (done) continue;
+      pending_anomaly_ = int(i);
+      std::ostringstream a;
+      a << to_string(h.kind) << " anomaly near (" << h.x_m << ", " << h.y_m << "): peak " << h.peak << " " << h.unit
+        << ", located only within " << h.uncertainty_m << " m";
+      in.anomaly = a.str();
+      in.anomaly_x_m = h.x_m;
+      in.anomaly_y_m = h.y_m;
+    }
+  }
   const Command c = exec_.step(in);
   // The executive's state changes join the log.
   const std::vector<Decision>& ed = exec_.decisions();
@@ -667,7 +779,7 @@ void MissionCompanion::act(const Command& c, double t_s) {
         break;
       case State::kReturn:
         drop_goal("return home");
-        give_goal(Task::kHome, home_, p_.return_goal_timeout_s, "going home");
+        go_home(t_s, "going home");
         break;
       case State::kDone:
       case State::kAbort:
@@ -678,7 +790,8 @@ void MissionCompanion::act(const Command& c, double t_s) {
         break;
     }
   }
-  if (c.keep_out_here) keep_out_ahead(t_s, "alarm level at the rover");
+  if (c.keep_out_here && s != State::kReturn) keep_out_ahead(t_s, "alarm level at the rover");
+  radiation_keep_out(t_s);
   if (c.back_off && c.move && t_s - last_backoff_s_ > 10.0) {
     last_backoff_s_ = t_s;
     keep_out_ahead(t_s, fmt("tip-over margin %.2f rad below %.2f rad: back off, the slope ahead is kept out",
@@ -691,6 +804,13 @@ void MissionCompanion::act(const Command& c, double t_s) {
 
   switch (s) {
     case State::kExplore: {
+      if (task_ == Task::kFrontier && nav_->costmap().cost_at(task_goal_) >= p_.nav.planner.blocked_cost) {
+        // What the scanner saw since put the frontier's goal in an obstacle's reach: choose again now.
+        explorer_.report_unreachable(nav_->grid(), task_goal_);
+        drop_goal("frontier goal now blocked");
+        log_action(t_s, fmt("frontier goal (%.2f, %.2f) blocked by what the rover has seen since: choose another",
+                            task_goal_.x_m, task_goal_.y_m));
+      }
       if (t_s - last_frontier_s_ < p_.frontier_period_s && task_ != Task::kNone) break;
       if (task_ == Task::kSample) break;
       last_frontier_s_ = t_s;
@@ -704,6 +824,17 @@ void MissionCompanion::act(const Command& c, double t_s) {
       }
       const nav::Pose2d q = nav_->pose();
       last_step_ = explorer_.step(nav_->grid(), nav_->costmap(), area_, nav::PointXY{q.x_m, q.y_m});
+      if (last_step_.kind == nav::ExplorationStep::Kind::kComplete && last_step_.unreachable > 0 &&
+          nav_->costmap().cost_at(nav::PointXY{q.x_m, q.y_m}) >= p_.nav.planner.blocked_cost) {
+        // Every frontier unreachable from a cell the planner will not start from (a slope measured too steep
+        // under the rover, an obstacle's reach): that says where the rover stands, not that nothing is left.
+        // Back to where it last stood on passable ground, then choose again.
+        no_frontier_since_s_ = -1;
+        if (task_ == Task::kNone && has_passable_)
+          give_goal(Task::kEscape, last_passable_, p_.frontier_goal_timeout_s,
+                    "the rover stands where the planner cannot start: back to the last passable place");
+        break;
+      }
       if (last_step_.kind == nav::ExplorationStep::Kind::kComplete) {
         if (no_frontier_since_s_ < 0) no_frontier_since_s_ = t_s;
         if (t_s - no_frontier_since_s_ >= p_.complete_confirm_s && !complete_) {
@@ -745,8 +876,7 @@ void MissionCompanion::act(const Command& c, double t_s) {
     case State::kReturn:
       if (task_ == Task::kNone) {
         const double d = std::hypot(nav_->pose().x_m - home_.x_m, nav_->pose().y_m - home_.y_m);
-        if (d > p_.spec.executive.home_reached_m)
-          give_goal(Task::kHome, home_, p_.return_goal_timeout_s, fmt("home is %.2f m away: try again", d));
+        if (d > p_.spec.executive.home_reached_m) go_home(t_s, fmt("home is %.2f m away: try again", d));
       }
       break;
     default:

@@ -30,6 +30,7 @@
 /// reason and the readings behind it.
 #include <cmath>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <string>
 #include <vector>
@@ -81,6 +82,7 @@ struct MissionParams {
   int investigate_ring_points = 6;    ///< points per ring, ≥ 3
   double keep_out_ahead_m = 0.8;      ///< an alarm's keep-out disc is centred this far ahead (m), > 0
   double keep_out_radius_m = 0.55;    ///< ... with this radius (m), > 0
+  double home_search_m = 1.0;         ///< home blocked in the map: the nearest acceptable place this close (m), ≥ 0
   double report_period_s = 5.0;       ///< the survey's report (the radiation fit) is recomputed this often (s), > 0
 };
 
@@ -157,7 +159,7 @@ class MissionCompanion : public companion::Companion {
   int goals_given() const { return goals_given_; }
 
  private:
-  enum class Task : uint8_t { kNone, kFrontier, kSample, kInvestigate, kHome };
+  enum class Task : uint8_t { kNone, kFrontier, kSample, kInvestigate, kHome, kEscape };
   void on_telemetry(double t_s);
   void on_board_telemetry(double t_s);
   void on_fault_event(double t_s);
@@ -173,6 +175,8 @@ class MissionCompanion : public companion::Companion {
   void next_investigation_point(double t_s);
   double source_uncertainty_m() const;
   void keep_out_ahead(double t_s, const std::string& why);
+  void radiation_keep_out(double t_s);
+  void go_home(double t_s, const std::string& why);
 
   MissionParams p_;
   std::unique_ptr<nav::NavigateCompanion> nav_;
@@ -188,6 +192,7 @@ class MissionCompanion : public companion::Companion {
   std::vector<std::pair<double, uint32_t>> recent_counts_;  // (t, pulses) over dose_window_s
   nav::Polygon area_;
   std::vector<nav::Polygon> keep_out_;
+  std::vector<std::pair<double, double>> radiation_zones_;
   MissionReadings readings_;
   std::vector<Hazard> hazards_;
   std::vector<SampleRecord> samples_;
@@ -223,7 +228,11 @@ class MissionCompanion : public companion::Companion {
   nav::PointXY task_goal_;
   double task_timeout_s_ = 0, task_active_s_ = 0;
   int goals_given_ = 0;
-  nav::PointXY home_;
+  nav::PointXY home_, home_goal_;
+  bool home_goal_reached_ = false;
+  nav::PointXY last_passable_;
+  bool has_passable_ = false;
+  double last_passable_check_s_ = -1e300;
   int task_sample_ = -1;
   bool goal_failed_ = false, goal_reached_ = false;
   // Investigation.
@@ -231,6 +240,12 @@ class MissionCompanion : public companion::Companion {
   nav::PointXY inv_centre_;
   std::vector<nav::PointXY> inv_points_;
   int inv_ring_ = 0;
+  struct Investigated {
+    HazardKind kind;
+    double x_m, y_m;
+  };
+  std::vector<Investigated> investigated_;
+  int pending_anomaly_ = -1;  // hazards_ index of the anomaly offered to the executive this step
   // Sampling.
   bool probe_requested_ = false, probe_done_ = false;
   int probe_refusals_ = 0;

@@ -238,3 +238,70 @@ TEST(Executive, NaNReadingsRaiseNothingAndBadParamsAreRejected) {
 }
 
 }  // namespace
+
+namespace {
+
+// Tests that an anomaly the survey has not located (below every warning level) is investigated from EXPLORE,
+// once per place, with the anomaly's description as the reason.
+TEST(Executive, AnAnomalyBelowTheWarningLevelIsInvestigatedOnce) {
+  Executive ex = started();
+  Inputs in = at(5.0);
+  in.anomaly = "temperature anomaly near (3, -1): peak 21 C, located only within 1.2 m";
+  in.anomaly_x_m = 3.0;
+  in.anomaly_y_m = -1.0;
+  ex.step(in);
+  ASSERT_EQ(ex.state(), State::kInvestigate);
+  EXPECT_EQ(ex.decisions().back().reason, in.anomaly + ": investigate");
+  Inputs done = at(10.0);
+  done.source_uncertainty_m = 0.3;
+  ex.step(done);
+  ASSERT_EQ(ex.state(), State::kExplore);
+  in.t_s = 12.0;
+  in.anomaly_x_m = 3.5;  // the same place, a little moved: not again
+  ex.step(in);
+  EXPECT_EQ(ex.state(), State::kExplore);
+}
+
+// Tests that one decision's reason is its own: in one step the rover resumes after a seismic hold ("ground
+// quiet"), repeated faults send it home and, standing at home, it is done — and the last reason does not carry
+// the first's text (they used to run together: "ground quiet for 2 shome reached").
+TEST(Executive, EachDecisionHasItsOwnReason) {
+  ExecutiveParams p;
+  p.quiet_s = 2.0;
+  Executive ex = started(p);
+  Inputs t = at(1.0, 0.1, 0.0);
+  t.seismic_trigger = true;
+  ex.step(t);
+  ASSERT_EQ(ex.state(), State::kHold);
+  Inputs q = at(3.5, 0.1, 0.0);
+  q.new_faults = p.fault_limit;
+  ex.step(q);
+  ASSERT_EQ(ex.state(), State::kDone);
+  const auto& d = ex.decisions();
+  ASSERT_GE(d.size(), 4u);
+  EXPECT_EQ(d[d.size() - 3].reason, "ground quiet for 2 s");
+  EXPECT_EQ(d.back().reason.rfind("home reached (", 0), 0u) << d.back().reason;
+}
+
+// Tests that RETURN ends when the navigation reached the nearest acceptable place to a home the map now
+// blocks, and says so; a plain goal reached far from home does not end it.
+TEST(Executive, ReturnEndsAtTheNearestPlaceToABlockedHome) {
+  Executive ex = started();
+  Inputs c = at(1.0, 5.0, 0.0);
+  c.exploration_complete = true;
+  ex.step(c);
+  ASSERT_EQ(ex.state(), State::kReturn);
+  Inputs far = at(2.0, 0.6, 0.0);
+  far.home_goal_reached = true;
+  far.home_goal_offset_m = 0.0;  // home itself, yet 0.6 m off by the estimate: not done
+  ex.step(far);
+  EXPECT_EQ(ex.state(), State::kReturn);
+  Inputs near = at(3.0, 0.6, 0.0);
+  near.home_goal_reached = true;
+  near.home_goal_offset_m = 0.55;
+  ex.step(near);
+  ASSERT_EQ(ex.state(), State::kDone);
+  EXPECT_NE(ex.decisions().back().reason.find("home is blocked in the map"), std::string::npos);
+}
+
+}  // namespace
