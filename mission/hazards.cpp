@@ -218,7 +218,11 @@ std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const 
     out.push_back(h);
   }
   if (counts_.size() >= 5) {
-    const survey::RadiationFit f = radiation_fit();
+    if (radiation_cache_n_ == 0 || counts_.size() >= radiation_cache_n_ + std::size_t(std::max(1, p_.radiation_refit_samples))) {
+      radiation_cache_ = radiation_fit();
+      radiation_cache_n_ = counts_.size();
+    }
+    const survey::RadiationFit& f = radiation_cache_;
     if (f.detected) {
       Hazard h;
       h.kind = HazardKind::kRadiation;

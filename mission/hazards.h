@@ -73,6 +73,8 @@ struct HazardSurveyParams {
   double h2s_delay_s = 0.0;                ///< H2S readings at t − this (s)
   /// Readings kept for the source fit: at most one per this per quantity (s), > 0.
   double fit_sample_period_s = 0.5;
+  /// The radiation fit is recomputed when this many count samples arrived since the last one (-), ≥ 1.
+  int radiation_refit_samples = 15;
   bool fit_sources = true;                 ///< refine each field's extremum by survey::fit_field_source
   survey::FieldFitParams fit;              ///< (sign and min_amplitude are set per quantity)
 };
@@ -114,6 +116,8 @@ class HazardSurvey {
   survey::KernelMap methane_, co_, h2s_, oxygen_, temperature_;
   void keep(int k, double t_s, double x, double y, double v);
   std::vector<survey::CountSample> counts_;
+  mutable survey::RadiationFit radiation_cache_;
+  mutable std::size_t radiation_cache_n_ = 0;
   // Readings for the source fits, per field quantity (methane, co, h2s, oxygen, temperature).
   std::vector<survey::FieldSample> fit_samples_[5];
   double fit_last_t_[5] = {-1e300, -1e300, -1e300, -1e300, -1e300};

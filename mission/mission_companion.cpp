@@ -397,9 +397,17 @@ bool MissionCompanion::reachable(const nav::PointXY& p) const {
   if (!c.geometry().cell_of(p.x_m, p.y_m, cell)) return false;
   if (c.cost(cell.cx, cell.cy) >= p_.nav.planner.blocked_cost) return false;
   if (nav_->grid().state(cell.cx, cell.cy) != nav::CellState::kFree) return false;
-  const nav::Pose2d q = nav_->pose();
-  const std::vector<float> cost = nav::travel_costs(c, nav::PointXY{q.x_m, q.y_m}, p_.frontier.cost_weight, p_.nav.planner.blocked_cost);
-  return std::isfinite(cost[c.geometry().index(cell.cx, cell.cy)]);
+  return std::isfinite(travel()[c.geometry().index(cell.cx, cell.cy)]);
+}
+
+const std::vector<float>& MissionCompanion::travel() const {
+  // One wavefront per decision step (every candidate goal of the step reads it).
+  if (travel_s_ != now_s_ || travel_.size() != nav_->costmap().data().size()) {
+    const nav::Pose2d q = nav_->pose();
+    travel_ = nav::travel_costs(nav_->costmap(), nav::PointXY{q.x_m, q.y_m}, p_.frontier.cost_weight, p_.nav.planner.blocked_cost);
+    travel_s_ = now_s_;
+  }
+  return travel_;
 }
 
 int MissionCompanion::next_sample() const {
@@ -587,12 +595,13 @@ void MissionCompanion::go_home(double t_s, const std::string& why) {
   // Home, or — when the map now puts home in an obstacle's reach — the nearest cell within home_search_m the
   // planner accepts and the rover can reach.
   nav_->refresh_costmap();
+  travel_s_ = -1e300;
   home_goal_ = home_;
   const nav::Costmap& c = nav_->costmap();
   if (c.cost_at(home_) >= p_.nav.planner.blocked_cost) {
     const nav::GridGeometry& g = c.geometry();
     const nav::Pose2d q = nav_->pose();
-    const std::vector<float> cost = nav::travel_costs(c, nav::PointXY{q.x_m, q.y_m}, p_.frontier.cost_weight, p_.nav.planner.blocked_cost);
+    const std::vector<float>& cost = travel();
     double best = INFINITY;
     const int r = int(std::ceil(p_.home_search_m / g.resolution_m));
     nav::CellXY h;
@@ -815,6 +824,8 @@ void MissionCompanion::act(const Command& c, double t_s) {
       if (task_ == Task::kSample) break;
       last_frontier_s_ = t_s;
       nav_->refresh_costmap();
+      travel_s_ = -1e300;
+  travel_s_ = -1e300;
       const int k = next_sample();
       if (k >= 0) {
         task_sample_ = k;

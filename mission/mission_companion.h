@@ -170,6 +170,7 @@ class MissionCompanion : public companion::Companion {
   void drop_goal(const std::string& why);
   void check_goal(double t_s, double dt_s);
   bool reachable(const nav::PointXY& p) const;
+  const std::vector<float>& travel() const;
   int next_sample() const;
   void start_investigation(double t_s);
   void next_investigation_point(double t_s);
@@ -228,6 +229,8 @@ class MissionCompanion : public companion::Companion {
   nav::PointXY task_goal_;
   double task_timeout_s_ = 0, task_active_s_ = 0;
   int goals_given_ = 0;
+  mutable std::vector<float> travel_;
+  mutable double travel_s_ = -1e300;
   nav::PointXY home_, home_goal_;
   bool home_goal_reached_ = false;
   nav::PointXY last_passable_;

@@ -467,6 +467,22 @@ void Obstacles::contacts(const OrientedRect& shape, std::vector<Contact>& out) c
   for_each_contact(f, [&](const Contact& c) { out.push_back(c); });
 }
 
+bool Obstacles::bounds(Vec2* lo, Vec2* hi) const {
+  if (segments_.empty() && discs_.empty()) return false;
+  Vec2 l(INFINITY, INFINITY), h(-INFINITY, -INFINITY);
+  for (const Segment& s : segments_) {
+    l = l.cwiseMin(s.a).cwiseMin(s.b);
+    h = h.cwiseMax(s.a).cwiseMax(s.b);
+  }
+  for (const Disc& d : discs_) {
+    l = l.cwiseMin(d.c - Vec2(d.r, d.r));
+    h = h.cwiseMax(d.c + Vec2(d.r, d.r));
+  }
+  *lo = l;
+  *hi = h;
+  return true;
+}
+
 bool Obstacles::inside(const Vec2& p) const {
   for (const Disc& d : discs_) {
     if ((p - d.c).squaredNorm() <= d.r * d.r && d.r > 0) return true;

@@ -105,6 +105,8 @@ class Obstacles {
   bool inside(const Vec2& p_W) const;
   /// Distance from p to the nearest obstacle surface (m); 0 inside a solid; +infinity when empty.
   double distance_m(const Vec2& p_W) const;
+  /// The bounding box of every obstacle (walls, polygons, circles); false when there are none.
+  bool bounds(Vec2* lo_W, Vec2* hi_W) const;
 
   /// The deepest contact of a circle with any obstacle (colliding = false when it touches nothing).
   Contact penetration(const Circle& shape) const;

@@ -80,6 +80,15 @@ nav::GridGeometry mission_map_geometry(const sim::Scenario& sc, double resolutio
     const double m = 1.0;
     return nav::grid_from_bounds(x0 - m, y0 - m, x1 + m, y1 + m, resolution_m);
   }
+  if (!sc.terrain && sc.obstacles) {
+    // What the walls enclose: their bounding box (with the start) and the same margin.
+    sim::Vec2 lo, hi;
+    if (sc.obstacles->bounds(&lo, &hi)) {
+      const double m = 1.0;
+      return nav::grid_from_bounds(std::min(lo.x(), sc.start_x_m) - m, std::min(lo.y(), sc.start_y_m) - m,
+                                   std::max(hi.x(), sc.start_x_m) + m, std::max(hi.y(), sc.start_y_m) + m, resolution_m);
+    }
+  }
   return navigate_map_geometry(sc, {}, resolution_m);
 }
 

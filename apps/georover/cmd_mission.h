@@ -16,7 +16,8 @@ namespace georover_cli {
 constexpr const char* kDefaultMissionScenario = "mine_mission";
 
 /// The mission's map: the [mission] area's bounding box with a 1 m margin; without an area the terrain's
-/// extent; on unbounded ground without an area, 15 m around the start.
+/// extent, else the obstacles' bounding box with the same margin; on open ground without any, 15 m around the
+/// start.
 nav::GridGeometry mission_map_geometry(const sim::Scenario& sc, double resolution_m);
 
 /// mission::MissionParams configured with what the robot's owner knows: the navigation for this robot

@@ -323,3 +323,22 @@ TEST(Geometry, FreeHelpers) {
 }
 
 }  // namespace
+
+namespace {
+
+// Tests the obstacles' bounding box over walls, polygons and circles, and that an empty scene has none.
+TEST(Geometry, BoundsCoverEveryObstacle) {
+  sim::Obstacles o;
+  sim::Vec2 lo, hi;
+  EXPECT_FALSE(o.bounds(&lo, &hi));
+  o.add_wall({sim::Vec2(0, 0), sim::Vec2(4, 1)});
+  o.add_polygon({sim::Vec2(-2, 3), sim::Vec2(-1, 3), sim::Vec2(-1.5, 5)});
+  o.add_circle(sim::Vec2(6, -1), 0.5);
+  ASSERT_TRUE(o.bounds(&lo, &hi));
+  EXPECT_DOUBLE_EQ(lo.x(), -2.0);
+  EXPECT_DOUBLE_EQ(lo.y(), -1.5);
+  EXPECT_DOUBLE_EQ(hi.x(), 6.5);
+  EXPECT_DOUBLE_EQ(hi.y(), 5.0);
+}
+
+}  // namespace
