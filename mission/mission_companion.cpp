@@ -327,7 +327,7 @@ void MissionCompanion::on_board_telemetry(double t_s) {
     triggers_seen_ = board_.health().triggers_seen;
     survey_.add_seismic(b.last_trigger_s, b.accel_peak_mps2);
     // A trigger stops the rover while the ground may still shake (one reported late is not news).
-    if (t_s - b.last_trigger_s < p_.spec.executive.quiet_s) pending_trigger_ = true;
+    if (t_s - b.last_trigger_s < p_.spec.executive.quiet_s) pending_trigger_ = true, trigger_s_ = b.last_trigger_s;
     log_action(t_s, fmt("seismic trigger at %.2f s, peak %.3f m/s2", b.last_trigger_s, b.accel_peak_mps2));
   }
   for (const companion::ProbeSample& s : board_.take_probe_results()) {
@@ -676,7 +676,7 @@ void MissionCompanion::decide(double t_s) {
   in.y_m = q.y_m;
   in.readings = readings_.at_robot;
   in.exploration_complete = complete_;
-  in.seismic_trigger = pending_trigger_;
+  in.seismic_trigger = pending_trigger_ && t_s - trigger_s_ < p_.spec.executive.quiet_s;
   pending_trigger_ = false;
   in.battery_fraction = readings_.state_of_charge;
   in.energy_used_wh = readings_.energy_used_wh;

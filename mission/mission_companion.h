@@ -215,6 +215,7 @@ class MissionCompanion : public companion::Companion {
   uint16_t faults_latched_ = 0, board_faults_latched_ = 0;
   int pending_faults_ = 0;
   bool pending_trigger_ = false;
+  double trigger_s_ = -1e300;  // board time of the pending trigger, on the caller's clock
   double charge_used_ah_ = 0;
   double max_tilt_rad_ = 0, tilt_now_rad_ = NAN;
   uint64_t bin_counts_ = 0;

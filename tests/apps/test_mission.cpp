@@ -104,6 +104,8 @@ TEST(MissionCli, DefaultMissionStartsSamplesAndReportsEveryField) {
   EXPECT_NEAR(j["gas_r0_ohm"]["methane"].get<double>(), 20000.0, 2000.0);
   EXPECT_TRUE(has_decision(j, "mission started"));
   EXPECT_TRUE(has_decision(j, "sample point reached"));
+  for (const auto& d : j["decisions"])
+    if (d["t_s"].get<double>() < 70.0) EXPECT_NE(d["to"], "HOLD") << "the burst at 45 s is over by the start: " << d.dump();
   ASSERT_EQ(j["samples"].size(), 1u);
   const auto& s = j["samples"][0];
   EXPECT_EQ(s["name"], "drift water");
@@ -118,6 +120,22 @@ TEST(MissionCli, DefaultMissionStartsSamplesAndReportsEveryField) {
   bool seismic = false;
   for (const auto& h : j["hazards"]) seismic = seismic || (h["kind"] == "seismic" && std::fabs(h["t_s"].get<double>() - 45.0) < 1.5);
   EXPECT_TRUE(seismic) << j["hazards"].dump();
+}
+
+// Tests the default mission's first 150 s with the firmware in simavr (HIL): the same start, the drift's
+// water sample taken, no collision, no frame lost; and that the rock burst at 45 s, long over when the mission
+// starts at 65 s, does not stop it.
+TEST(MissionCli, HilFirstMinutesWithTheFirmwareInTheLoop) {
+  REQUIRE_CLI();
+  const nlohmann::json j = mission_json("--controller hil --duration 150");
+  ASSERT_FALSE(j.empty());
+  EXPECT_EQ(j["controller"], "hil");
+  EXPECT_EQ(j["collisions"].get<int>(), 0);
+  EXPECT_EQ(j["frame_errors"].get<int>(), 0);
+  ASSERT_EQ(j["samples"].size(), 1u);
+  EXPECT_EQ(j["samples"][0]["status"], "taken") << j["samples"].dump();
+  for (const auto& d : j["decisions"])
+    if (d["t_s"].get<double>() < 70.0) EXPECT_NE(d["to"], "HOLD") << d.dump();
 }
 
 // Tests that a run writes every output a user opens: report.html (self-contained: no script or stylesheet loaded from the network),
