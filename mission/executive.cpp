@@ -245,11 +245,11 @@ Command Executive::step(const Inputs& in) {
     }
     case State::kReturn: {
       const double d = std::hypot(in.x_m - home_x_m_, in.y_m - home_y_m_);
-      if (d <= p_.home_reached_m) {
+      if (d <= p_.home_reached_m && in.home_settled) {
         why.str("");
         why << "home reached (" << d << " m)";
         go(State::kDone, in, why.str());
-      } else if (in.home_goal_reached && in.home_goal_offset_m > 0) {
+      } else if (in.home_goal_reached && in.home_goal_offset_m > 0 && in.home_settled) {
         why.str("");
         why << "home is blocked in the map: stopped " << d << " m from it, at the nearest place the planner accepts";
         go(State::kDone, in, why.str());

@@ -99,6 +99,9 @@ struct Inputs {
   /// RETURN: the navigation reached the place it was sent to as home — home itself, or, when home is blocked
   /// in the rover's map, the nearest place to it the planner accepts.
   bool home_goal_reached = false;
+  /// RETURN ends only once this is true: the caller has let the rover stand at home long enough for its
+  /// localisation to settle (a scan matched against the map made on the way out).
+  bool home_settled = true;
   double home_goal_offset_m = 0.0;   ///< that place's distance from home (m)
   bool sample_point_here = false;    ///< a [[mission.sample]] point (or an anomaly) is within reach now
   bool probe_done = false;           ///< the probe reported its result

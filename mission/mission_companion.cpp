@@ -86,7 +86,8 @@ std::string check(const MissionParams& p) {
                                 {"keep_out_ahead_m", p.keep_out_ahead_m, 0.1, 20},
                                 {"keep_out_radius_m", p.keep_out_radius_m, 0.05, 20},
                                 {"report_period_s", p.report_period_s, 0.1, 600},
-                                {"home_search_m", p.home_search_m, 0, 5}});
+                                {"home_search_m", p.home_search_m, 0, 5},
+                                {"home_settle_s", p.home_settle_s, 0, 600}});
   if (!e.empty()) return e;
   for (const auto& [name, v] : {std::pair<const char*, double>{"methane_r0_ohm", p.methane_r0_ohm}, {"co_r0_ohm", p.co_r0_ohm}})
     if (!std::isnan(v) && !(v >= 1 && v <= 1e8)) return std::string(name) + ": must be a number in [1, 1e8] ohm or unset (got " + std::to_string(v) + ")";
@@ -694,6 +695,21 @@ void MissionCompanion::decide(double t_s) {
     in.sample_point_here = !s.taken && std::hypot(s.x_m - q.x_m, s.y_m - q.y_m) <= p_.sample_reach_m;
   }
   in.probe_done = probe_done_;
+  // At home, the rover stands home_settle_s (scans matched against the map made on the way out) before the
+  // executive may call it done; a corrected estimate farther than home_reached_m sends it on again.
+  const double home_d = std::hypot(q.x_m - home_.x_m, q.y_m - home_.y_m);
+  if (exec_.state() == State::kReturn && task_ == Task::kNone && home_d <= p_.spec.executive.home_reached_m + 0.2) {
+    if (home_since_s_ < 0) {
+      home_since_s_ = t_s;
+      nav_->set_paused(true);
+      log_action(t_s, fmt("at home by the estimate (%.2f m): standing %.0f s to let the localisation settle", home_d,
+                          p_.home_settle_s));
+    }
+  } else if (home_since_s_ >= 0 && task_ == Task::kNone) {
+    home_since_s_ = -1;
+    nav_->set_paused(false);
+  }
+  in.home_settled = home_since_s_ >= 0 && t_s - home_since_s_ >= p_.home_settle_s;
   in.home_goal_reached = home_goal_reached_;
   in.home_goal_offset_m = std::hypot(home_goal_.x_m - home_.x_m, home_goal_.y_m - home_.y_m);
   home_goal_reached_ = false;
@@ -887,7 +903,14 @@ void MissionCompanion::act(const Command& c, double t_s) {
     case State::kReturn:
       if (task_ == Task::kNone) {
         const double d = std::hypot(nav_->pose().x_m - home_.x_m, nav_->pose().y_m - home_.y_m);
-        if (d > p_.spec.executive.home_reached_m) go_home(t_s, fmt("home is %.2f m away: try again", d));
+        const bool settled = home_since_s_ >= 0 && t_s - home_since_s_ >= p_.home_settle_s;
+        if (d > p_.spec.executive.home_reached_m && (home_since_s_ < 0 || settled)) {
+          if (home_since_s_ >= 0) {
+            home_since_s_ = -1;
+            nav_->set_paused(false);
+          }
+          go_home(t_s, fmt("home is %.2f m away: try again", d));
+        }
       }
       break;
     default:

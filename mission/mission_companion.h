@@ -82,6 +82,7 @@ struct MissionParams {
   int investigate_ring_points = 6;    ///< points per ring, ≥ 3
   double keep_out_ahead_m = 0.8;      ///< an alarm's keep-out disc is centred this far ahead (m), > 0
   double keep_out_radius_m = 0.55;    ///< ... with this radius (m), > 0
+  double home_settle_s = 10.0;        ///< the rover stands this long at home before it is done (s), ≥ 0
   double home_search_m = 1.0;         ///< home blocked in the map: the nearest acceptable place this close (m), ≥ 0
   double report_period_s = 5.0;       ///< the survey's report (the radiation fit) is recomputed this often (s), > 0
 };
@@ -234,6 +235,7 @@ class MissionCompanion : public companion::Companion {
   mutable double travel_s_ = -1e300;
   nav::PointXY home_, home_goal_;
   bool home_goal_reached_ = false;
+  double home_since_s_ = -1;
   nav::PointXY last_passable_;
   bool has_passable_ = false;
   double last_passable_check_s_ = -1e300;
