@@ -138,7 +138,8 @@ TEST(MissionCli, HilFirstMinutesWithTheFirmwareInTheLoop) {
     if (d["t_s"].get<double>() < 70.0) EXPECT_NE(d["to"], "HOLD") << d.dump();
 }
 
-// Tests that a run writes every output a user opens: report.html (self-contained: no script or stylesheet loaded from the network),
+// Tests that a run writes every output a user opens: report.html (self-contained: no script or stylesheet loaded
+// from the network; it draws in headless chromium),
 // the SQLite log with the mission's tables filled, map.pgm/map.yaml and the CSVs.
 TEST(MissionCli, WritesReportLogMapAndTables) {
   REQUIRE_CLI();
@@ -154,6 +155,13 @@ TEST(MissionCli, WritesReportLogMapAndTables) {
   EXPECT_NE(html.find("drift water"), std::string::npos);
   const std::string csv = slurp(dir / "out" / "probe_samples.csv");
   EXPECT_NE(csv.find("drift water"), std::string::npos) << csv;
+  // The page draws in a real browser with every host name unresolvable (it needs nothing from the network).
+  ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0) << "chromium is missing: run scripts/install-deps";
+  const georover_test::CliRun dom = georover_test::run_through_shell(
+      "timeout 60 chromium --headless --no-sandbox --disable-gpu --disable-dev-shm-usage "
+      "--host-resolver-rules='MAP * ~NOTFOUND' --virtual-time-budget=5000 --dump-dom 'file://" +
+      (dir / "out" / "report.html").string() + "' 2>/dev/null");
+  EXPECT_NE(dom.out.find("data-rendered=\"ok\""), std::string::npos) << dom.out.substr(0, 400);
   fs::remove_all(dir);
 }
 
