@@ -100,6 +100,13 @@ void HazardSurvey::add_temperature(double t_s, double temperature_c) {
     temperature_.add(x, y, temperature_c), keep(4, t_s, x, y, temperature_c);
 }
 
+void HazardSurvey::rescale_gas(HazardKind kind, double f) {
+  if (kind != HazardKind::kMethane && kind != HazardKind::kCo) throw std::invalid_argument("HazardSurvey::rescale_gas: methane or co");
+  const int k = kind == HazardKind::kMethane ? 0 : 1;
+  (k == 0 ? methane_ : co_).scale_values(f);
+  for (survey::FieldSample& q : fit_samples_[k]) q.value *= f;
+}
+
 void HazardSurvey::keep(int k, double t_s, double x, double y, double v) {
   if (t_s - fit_last_t_[k] < p_.fit_sample_period_s) return;
   fit_last_t_[k] = t_s;
@@ -188,7 +195,9 @@ std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const 
     if (!e.found) continue;
     const double bg = background(*l.map, p_.min_confidence);
     const double excess = l.sign * (e.value - bg);
-    if (!(excess > l.min_excess && excess > 3.0 * e.standard_error)) continue;
+    const double floor = l.index == 0 ? p_.methane_floor_ppm : l.index == 1 ? p_.co_floor_ppm : 0.0;
+    const bool ratio_ok = floor > 0 && e.value > p_.gas_min_ratio * std::max(std::isfinite(bg) ? bg : 0.0, floor);
+    if (!((excess > l.min_excess || ratio_ok) && excess > 3.0 * e.standard_error)) continue;
     Hazard h;
     h.kind = l.kind;
     h.x_m = e.x_m;

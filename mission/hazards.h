@@ -61,7 +61,12 @@ struct HazardSurveyParams {
   survey::KernelMapParams field_kernel;    ///< temperature and oxygen
   survey::RadiationFitParams radiation;
   double min_confidence = 0.5;             ///< cells used for peaks and backgrounds
-  double methane_min_excess_ppm = 200.0;   ///< a methane peak must exceed the background by this (ppm)
+  double methane_min_excess_ppm = 200.0;   ///< a methane peak must exceed the background by this (ppm) ...
+  /// ... or (for methane and CO) be gas_min_ratio times max(background, the sensor's detection floor): a
+  /// criterion that holds when the sensor's R0 and so the layer's scale are off (calibrated in air that was not
+  /// clean). Floors 0: only the excess counts.
+  double gas_min_ratio = 3.0;
+  double methane_floor_ppm = 0.0, co_floor_ppm = 0.0;
   double co_min_excess_ppm = 5.0;
   double h2s_min_excess_ppm = 1.0;
   double oxygen_min_drop_vol_pct = 0.5;
@@ -98,6 +103,8 @@ class HazardSurvey {
   /// A seismic trigger at t with its peak acceleration.
   void add_seismic(double t_s, double peak_mps2);
 
+  /// Multiplies every methane (or CO) reading so far by f (its sensor's R0 was corrected).
+  void rescale_gas(HazardKind kind, double f);
   /// The hazards found so far (see the file comment). The radiation fit runs here: call it at a slow rate.
   /// `where` (optional) rejects cells a field's extremum cannot lie in (survey::CellFilter).
   std::vector<Hazard> report(const survey::CellFilter& where = {}) const;

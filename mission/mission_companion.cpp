@@ -63,6 +63,8 @@ std::string check(const MissionParams& p) {
   std::string e = check_ranges({{"gas_warmup_s", p.gas_warmup_s, 0, 3600},
                                 {"r0_calibration_s", p.r0_calibration_s, 0.5, 600},
                                 {"gas_stuck_s", p.gas_stuck_s, 1, 3600},
+                                {"r0_track_smoothing_s", p.r0_track_smoothing_s, 0.1, 600},
+                                {"r0_track_step", p.r0_track_step, 0, 10},
                                 {"temperature_tau_s", p.temperature_tau_s, 0, 600},
                                 {"temperature_smoothing_s", p.temperature_smoothing_s, 0.05, 60},
                                 {"oxygen_tau_s", p.oxygen_tau_s, 0, 600},
@@ -127,6 +129,8 @@ MissionCompanion::MissionCompanion(const MissionParams& params, const companion:
   curves_[1] = p_.co_curve;
   for (int i = 0; i < 2; ++i) r0_cal_[i] = std::make_unique<survey::MqR0Calibration>(curves_[i]);
   p_.hazards.gas_delay_s = 2.0 * p_.gas_smoothing_s;
+  p_.hazards.methane_floor_ppm = survey::mq_detection_floor_ppm(p_.methane_curve);
+  p_.hazards.co_floor_ppm = survey::mq_detection_floor_ppm(p_.co_curve);
   p_.hazards.temperature_delay_s = 2.0 * p_.temperature_smoothing_s;
   p_.hazards.oxygen_delay_s = p_.hazards.h2s_delay_s = 2.0 * p_.cell_smoothing_s;
   temperature_lag_ = std::make_unique<survey::LagCompensator>(p_.temperature_tau_s, p_.temperature_tau_s, p_.temperature_smoothing_s);
@@ -212,6 +216,7 @@ void MissionCompanion::on_telemetry(double t_s) {
       readings_.methane_r0_ohm = gas_[0] ? gas_[0]->r0_ohm() : NAN;
       readings_.co_r0_ohm = gas_[1] ? gas_[1]->r0_ohm() : NAN;
       readings_.gas_ready = true;
+      track_r0_ = p_.r0_track_step > 0;
       std::ostringstream s;
  s << "gas R0 calibrated over " << p_.r0_calibration_s << " s: MQ-4 " << readings_.methane_r0_ohm
         << " ohm, MQ-7 " << readings_.co_r0_ohm << " ohm (assumes the air at home is clean)";
@@ -235,6 +240,24 @@ void MissionCompanion::on_telemetry(double t_s) {
       gas_stuck_[i] = false;
       stuck_adc_[i] = r.gas_adc[i];
       stuck_since_s_[i] = t_s;
+    }
+    // R0 measured at the start assumed clean air there; cleaner air met later (a higher Rs, smoothed) raises it,
+    // and what was measured so far is rescaled with it.
+    const double rs = survey::mq_rs_ohm(curves_[i], r.gas_v[i]);
+    if (track_r0_ && !gas_stuck_[i] && std::isfinite(rs) && rs > 0) {
+      const double a = std::min(1.0, std::max(0.0, t_s - rs_t_[i]) / p_.r0_track_smoothing_s);
+      rs_lp_[i] = rs_t_[i] < 0 ? rs : rs_lp_[i] + a * (rs - rs_lp_[i]);
+      rs_t_[i] = t_s;
+      const double r0_clean = rs_lp_[i] / curves_[i].clean_air_ratio;
+      if (r0_clean > gas_[i]->r0_ohm() * (1.0 + p_.r0_track_step)) {
+        const double old = gas_[i]->r0_ohm();
+        const double f = gas_[i]->set_r0_ohm(r0_clean);
+        survey_.rescale_gas(i == 0 ? HazardKind::kMethane : HazardKind::kCo, f);
+        (i == 0 ? readings_.methane_r0_ohm : readings_.co_r0_ohm) = r0_clean;
+        log_action(t_s, fmt(i == 0 ? "cleaner air than at home: MQ-4 R0 %.0f -> %.0f ohm, methane readings so far x %.3g"
+                                   : "cleaner air than at home: MQ-7 R0 %.0f -> %.0f ohm, CO readings so far x %.3g",
+                            old, r0_clean, f));
+      }
     }
     const double c = gas_[i]->add(t_s, r.gas_v[i]);
     if (!gas_stuck_[i] && std::isfinite(c)) ppm[i] = c;

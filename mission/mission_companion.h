@@ -56,6 +56,10 @@ struct MissionParams {
   survey::MqCurve co_curve = survey::mq7_co_curve();            ///< on gas channel 1
   double gas_warmup_s = 60.0;         ///< the MQ heaters' warm-up: readings before it are not used (s), ≥ 0
   double r0_calibration_s = 5.0;      ///< R0 is measured over this long after the warm-up, standing at home (s), > 0
+  /// R0 measured at the start is raised when the rover meets cleaner air: the clean-air R0 of the sensing
+  /// resistance low-passed over r0_track_smoothing_s, once it exceeds the current R0 by r0_track_step
+  /// (a fraction; 0: never). Not with R0 given beforehand.
+  double r0_track_smoothing_s = 10.0, r0_track_step = 0.05;
   double gas_stuck_s = 20.0;          ///< a gas channel at the same ADC count this long is flagged stuck (s), > 0
   double gas_smoothing_s = 1.5;       ///< the lag compensator's smoothing (s), > 0
   /// R0 of each MQ channel measured beforehand in clean air (Ω); NaN: measured at the start, which assumes the
@@ -224,6 +228,8 @@ class MissionCompanion : public companion::Companion {
   uint16_t stuck_adc_[2] = {0xFFFF, 0xFFFF};
   double stuck_since_s_[2] = {0, 0};
   bool gas_stuck_[2] = {false, false};
+  bool track_r0_ = false;
+  double rs_lp_[2] = {0, 0}, rs_t_[2] = {-1, -1};
   uint64_t frame_errors_seen_ = 0;
   // The navigation goal the mission gave.
   Task task_ = Task::kNone;

@@ -128,3 +128,17 @@ double MqChannel::add(double t_s, double voltage_v) {
 }
 
 }  // namespace survey
+
+namespace survey {
+
+double MqChannel::set_r0_ohm(double r0_ohm) {
+  if (!(r0_ohm > 0) || !std::isfinite(r0_ohm)) throw std::invalid_argument("MqChannel::set_r0_ohm: R0 must be a positive number");
+  // C = (Rs / (R0 A))^(−1/b): C scales as R0^(1/b).
+  const double f = std::pow(r0_ohm / r0_ohm_, 1.0 / curve_.curve_b);
+  r0_ohm_ = r0_ohm;
+  lag_.scale(f);
+  raw_ppm_ *= f;
+  return f;
+}
+
+}  // namespace survey

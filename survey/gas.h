@@ -85,6 +85,11 @@ class LagCompensator {
   double delay_s() const { return 2.0 * smoothing_s_; }
   bool started() const { return started_; }
   void reset() { started_ = false; }
+  /// Multiplies the filter's state by f (its input changed scale by f, e.g. a corrected calibration).
+  void scale(double f) {
+    smoothed_ *= f;
+    estimate_ *= f;
+  }
 
  private:
   double tau_rise_s_, tau_fall_s_, smoothing_s_;
@@ -108,6 +113,9 @@ class MqChannel {
   int invalid_samples() const { return invalid_; }
   const MqCurve& curve() const { return curve_; }
   double r0_ohm() const { return r0_ohm_; }
+  /// Corrects R0 (Ω, > 0): the filter's state is rescaled as the concentrations are, by
+  /// (r0_ohm / old R0)^(1/b). Returns that factor.
+  double set_r0_ohm(double r0_ohm);
 
  private:
   MqCurve curve_;

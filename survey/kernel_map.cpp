@@ -53,6 +53,13 @@ void KernelMap::add(double x_m, double y_m, double value) {
   }
 }
 
+void KernelMap::scale_values(double f) {
+  for (double& v : sum_r_) v *= f;
+  for (double& v : sum_r2_) v *= f * f;
+  p_.prior_mean *= f;
+  p_.prior_variance *= f * f;
+}
+
 double KernelMap::confidence(int cx, int cy) const {
   const double o = omega_[grid_.index(cx, cy)] / p_.confidence_scale;
   return 1.0 - std::exp(-o * o);

@@ -60,6 +60,9 @@ class KernelMap {
   std::size_t rejected() const { return rejected_; }
 
   double weight(int cx, int cy) const { return omega_[grid_.index(cx, cy)]; }
+  /// Multiplies every reading added so far (and the prior) by f: the layer of the same readings in a unit f
+  /// times smaller (e.g. a gas layer after its sensor's R0 was corrected).
+  void scale_values(double f);
   double confidence(int cx, int cy) const;
   double mean(int cx, int cy) const;
   /// R/Ω without the prior (the readings' weighted mean); the prior where no reading reaches.

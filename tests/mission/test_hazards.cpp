@@ -143,3 +143,42 @@ TEST(HazardSurvey, SeismicAndSlopeHazards) {
 }
 
 }  // namespace
+
+namespace {
+
+// A methane layer whose sensor's R0 was measured in dirty air reads everything ~7× low (a 1000 ppm source
+// peaks at ~150 ppm over a ~20 ppm background): the 200 ppm excess misses it, the ratio over the sensor's
+// detection floor finds it; and rescale_gas (R0 corrected later) restores the excess criterion.
+TEST(HazardSurvey, AMethaneLayerReadTooLowIsFoundByItsRatioAndRescaled) {
+  auto run = [](double floor_ppm) {
+    mission::HazardSurveyParams p;
+    p.gas_delay_s = 0;
+    p.methane_floor_ppm = floor_ppm;
+    HazardSurvey s(area(), p);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> n(0.0, 1.0);
+    double t = 0;
+    for (double y = -5; y <= 5.001; y += 1.0)
+      for (double x = -5; x <= 5.001; x += 0.03, t += 0.1) {
+        s.add_pose(t, x, y);
+        const double truth = 1000.0 * std::exp(-((x - 2) * (x - 2) + (y + 1) * (y + 1)) / 2.0) + 130.0;
+        s.add_gas(t, std::max(0.0, truth / 6.7 + 2.0 * n(rng)), NAN, NAN);
+      }
+    return s;
+  };
+  EXPECT_EQ(find(run(0.0).report(), HazardKind::kMethane), nullptr);
+  HazardSurvey s = run(16.3);  // the MQ-4 curve's floor
+  const std::vector<mission::Hazard> hs = s.report();
+  const mission::Hazard* h = find(hs, HazardKind::kMethane);
+  ASSERT_NE(h, nullptr);
+  EXPECT_LT(std::hypot(h->x_m - 2, h->y_m + 1), 0.5);
+  HazardSurvey r = run(0.0);
+  r.rescale_gas(HazardKind::kMethane, 6.7);
+  const std::vector<mission::Hazard> hrs = r.report();
+  const mission::Hazard* hr = find(hrs, HazardKind::kMethane);
+  ASSERT_NE(hr, nullptr);
+  EXPECT_NEAR(hr->peak, 1130.0, 150.0);
+  EXPECT_THROW(r.rescale_gas(HazardKind::kOxygen, 2.0), std::invalid_argument);
+}
+
+}  // namespace

@@ -169,3 +169,24 @@ TEST(MqChannel, CountsRailVoltagesAsInvalid) {
 }
 
 }  // namespace
+
+namespace {
+
+// Tests that correcting R0 rescales what the channel gives as a channel built with the new R0 would
+// (the raw value at once, the compensated one too once the filter has settled), by (R0'/R0)^(1/b).
+TEST(MqChannel, CorrectingR0RescalesTheReadings) {
+  const survey::MqCurve c = survey::mq4_methane_curve();
+  survey::MqChannel a(c, 9000.0, 1.5), b(c, 20000.0, 1.5);
+  const double v = 1.2;  // some methane
+  for (int i = 0; i < 200; ++i) a.add(0.1 * i, v), b.add(0.1 * i, v);
+  const double f = a.set_r0_ohm(20000.0);
+  EXPECT_NEAR(f, std::pow(20000.0 / 9000.0, 1.0 / c.curve_b), 1e-9);
+  EXPECT_NEAR(a.raw_ppm(), b.raw_ppm(), 1e-6 * b.raw_ppm());
+  EXPECT_NEAR(a.compensated_ppm(), b.compensated_ppm(), 1e-3 * b.compensated_ppm());
+  a.add(20.0, v), b.add(20.0, v);
+  EXPECT_NEAR(a.compensated_ppm(), b.compensated_ppm(), 1e-3 * b.compensated_ppm());
+  EXPECT_THROW(a.set_r0_ohm(0.0), std::invalid_argument);
+  EXPECT_THROW(a.set_r0_ohm(NAN), std::invalid_argument);
+}
+
+}  // namespace
