@@ -82,6 +82,8 @@ std::string check(const MissionParams& p) {
                                 {"return_goal_timeout_s", p.return_goal_timeout_s, 1, 86400},
                                 {"sample_reach_m", p.sample_reach_m, 0.05, 5},
                                 {"standing_radps", p.standing_radps, 0.01, 5},
+                                {"seismic_floor_factor", p.seismic_floor_factor, 0, 100},
+                                {"seismic_floor_window_s", p.seismic_floor_window_s, 3, 600},
                                 {"sample_attempts", double(p.sample_attempts), 1, 100},
                                 {"investigate_ring_m", p.investigate_ring_m, 0.1, 20},
                                 {"investigate_ring_points", double(p.investigate_ring_points), 3, 64},
@@ -347,8 +349,29 @@ void MissionCompanion::on_board_telemetry(double t_s) {
     std::snprintf(buf, sizeof buf, "sensor board latched fault bits 0x%04x", unsigned(newly));
     log_action(t_s, buf);
   }
+  if (std::isfinite(b.accel_peak_mps2)) {
+    accel_peaks_.emplace_back(t_s, b.accel_peak_mps2);
+    while (!accel_peaks_.empty() && accel_peaks_.front().first < t_s - p_.seismic_floor_window_s) accel_peaks_.pop_front();
+  }
   if (board_.health().triggers_seen != triggers_seen_) {
     triggers_seen_ = board_.health().triggers_seen;
+    // The rover's own shaking where it stands (its brakes catching it on a slope, the scanner) sets a floor:
+    // a trigger whose peak does not stand out of the peaks of the seconds before it is not the ground's.
+    std::vector<double> before;
+    for (const auto& a : accel_peaks_)
+      if (a.first < b.last_trigger_s - 2.0) before.push_back(a.second);
+    double floor = INFINITY;  // in the first seconds there is no floor yet: not trusted
+    if (before.size() >= 20) {
+      const size_t k = size_t(0.9 * double(before.size() - 1));
+      std::nth_element(before.begin(), before.begin() + long(k), before.end());
+      floor = before[k];
+    }
+    if (p_.seismic_floor_factor > 0 && !(b.accel_peak_mps2 >= p_.seismic_floor_factor * floor)) {
+      log_action(t_s, fmt("seismic trigger at %.2f s ignored: its peak %.3f m/s2 is below %.1f x the rover's own shaking "
+                          "(%.3f m/s2, 90th percentile of the 30 s before)",
+                          b.last_trigger_s, b.accel_peak_mps2, p_.seismic_floor_factor, floor));
+      return;
+    }
     survey_.add_seismic(b.last_trigger_s, b.accel_peak_mps2);
     // A trigger stops the rover while the ground may still shake (one reported late is not news).
     if (t_s - b.last_trigger_s < p_.spec.executive.quiet_s) pending_trigger_ = true, trigger_s_ = b.last_trigger_s;

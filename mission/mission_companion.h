@@ -80,6 +80,9 @@ struct MissionParams {
   double frontier_goal_timeout_s = 150.0;  ///< per frontier or investigation goal (s), > 0
   double return_goal_timeout_s = 600.0;    ///< per attempt to reach home (s), > 0
   double sample_reach_m = 0.3;        ///< a sample point is reached this close (m), > 0
+  /// A board trigger counts when its peak acceleration is at least seismic_floor_factor times the 90th
+  /// percentile of the board's peaks over the seismic_floor_window_s before it (the rover's own shaking); 0: all.
+  double seismic_floor_factor = 2.0, seismic_floor_window_s = 30.0;
   double standing_radps = 0.2;        ///< the probe is lowered once both sides turn slower than this (rad/s), > 0
   int sample_attempts = 3;            ///< attempts to reach a sample point before it is given up, ≥ 1
   double investigate_ring_m = 1.0;    ///< first ring radius around an anomaly (m), > 0
@@ -220,6 +223,7 @@ class MissionCompanion : public companion::Companion {
   uint16_t faults_latched_ = 0, board_faults_latched_ = 0;
   int pending_faults_ = 0;
   bool pending_trigger_ = false;
+  std::deque<std::pair<double, double>> accel_peaks_;  // (t, board peak acceleration)
   double trigger_s_ = -1e300;  // board time of the pending trigger, on the caller's clock
   double charge_used_ah_ = 0;
   double max_tilt_rad_ = 0, tilt_now_rad_ = NAN;

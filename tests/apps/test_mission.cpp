@@ -116,10 +116,14 @@ TEST(MissionCli, DefaultMissionStartsSamplesAndReportsEveryField) {
   const double c = j["coverage"].get<double>();
   EXPECT_GT(c, 0.05);
   EXPECT_LE(c, 1.0);
-  // The rock burst at 45 s (while standing) is reported.
-  bool seismic = false;
-  for (const auto& h : j["hazards"]) seismic = seismic || (h["kind"] == "seismic" && std::fabs(h["t_s"].get<double>() - 45.0) < 1.5);
-  EXPECT_TRUE(seismic) << j["hazards"].dump();
+  // The rock burst at 45 s (while standing) is reported, and nothing else as seismic: the board's triggers on
+  // the rover's own brake chatter (a held rover on the 2 % grade) are below twice its own shaking.
+  int seismic = 0, burst = 0;
+  for (const auto& h : j["hazards"])
+    if (h["kind"] == "seismic") ++seismic, burst += std::fabs(h["t_s"].get<double>() - 45.0) < 1.5;
+  EXPECT_EQ(burst, 1) << j["hazards"].dump();
+  EXPECT_EQ(seismic, 1) << j["hazards"].dump();
+  EXPECT_TRUE(has_decision(j, "the rover's own shaking")) << "the chatter triggers are logged as ignored";
 }
 
 // Tests the default mission's first 150 s with the firmware in simavr (HIL): the same start, the drift's
