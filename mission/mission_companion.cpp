@@ -82,6 +82,9 @@ std::string check(const MissionParams& p) {
                                 {"return_goal_timeout_s", p.return_goal_timeout_s, 1, 86400},
                                 {"sample_reach_m", p.sample_reach_m, 0.05, 5},
                                 {"standing_radps", p.standing_radps, 0.01, 5},
+                                {"link_window_s", p.link_window_s, 1, 600},
+                                {"link_log_fraction", p.link_log_fraction, 0, 1},
+                                {"link_fault_fraction", p.link_fault_fraction, 0, 1},
                                 {"seismic_floor_factor", p.seismic_floor_factor, 0, 100},
                                 {"seismic_floor_window_s", p.seismic_floor_window_s, 3, 600},
                                 {"sample_attempts", double(p.sample_attempts), 1, 100},
@@ -730,6 +733,23 @@ void MissionCompanion::decide(double t_s) {
   in.new_faults = pending_faults_;
   pending_faults_ = 0;
   in.telemetry_age_s = nav_->link().telemetry_age_s(t_s);
+  // Link quality over the last link_window_s: a loss rate above link_log_fraction is logged, above
+  // link_fault_fraction it counts as a fault (repeated, the executive sends the rover home).
+  if (t_s - link_window_start_s_ >= p_.link_window_s) {
+    const companion::LinkHealth& h = nav_->link().health();
+    const uint64_t errors = h.frame_errors - link_errors_at_, good = h.frames_ok - link_ok_at_;
+    const double lost = errors + good > 0 ? double(errors) / double(errors + good) : 0.0;
+    if (lost > p_.link_log_fraction) {
+      const bool fault = lost > p_.link_fault_fraction;
+      log_action(t_s, fmt(fault ? "link: %.0f of %.0f frames dropped in %.0f s (corrupt): counted as a fault"
+                                : "link: %.0f of %.0f frames dropped in %.0f s (corrupt); the navigation goes on",
+                          double(errors), double(errors + good), p_.link_window_s));
+      if (fault) ++in.new_faults;
+    }
+    link_errors_at_ = h.frame_errors;
+    link_ok_at_ = h.frames_ok;
+    link_window_start_s_ = t_s;
+  }
   in.tipped_over = std::isfinite(tilt_now_rad_) && tilt_now_rad_ > p_.tipped_over_tilt_rad;
   in.goal_failed = goal_failed_;
   in.goal_reached = goal_reached_;

@@ -83,6 +83,9 @@ struct MissionParams {
   /// A board trigger counts when its peak acceleration is at least seismic_floor_factor times the 90th
   /// percentile of the board's peaks over the seismic_floor_window_s before it (the rover's own shaking); 0: all.
   double seismic_floor_factor = 2.0, seismic_floor_window_s = 30.0;
+  /// Corrupt frames over each link_window_s: more than link_log_fraction of the frames is logged, more than
+  /// link_fault_fraction counts as a fault (s, -, -).
+  double link_window_s = 10.0, link_log_fraction = 0.02, link_fault_fraction = 0.25;
   double standing_radps = 0.2;        ///< the probe is lowered once both sides turn slower than this (rad/s), > 0
   int sample_attempts = 3;            ///< attempts to reach a sample point before it is given up, ≥ 1
   double investigate_ring_m = 1.0;    ///< first ring radius around an anomaly (m), > 0
@@ -222,6 +225,8 @@ class MissionCompanion : public companion::Companion {
   nav::ExplorationStep last_step_;
   uint16_t faults_latched_ = 0, board_faults_latched_ = 0;
   int pending_faults_ = 0;
+  double link_window_start_s_ = 0;
+  uint64_t link_errors_at_ = 0, link_ok_at_ = 0;
   bool pending_trigger_ = false;
   std::deque<std::pair<double, double>> accel_peaks_;  // (t, board peak acceleration)
   double trigger_s_ = -1e300;  // board time of the pending trigger, on the caller's clock

@@ -671,6 +671,20 @@ void register_mission(CLI::App& app, int* exit_code) {
           rep.layers.push_back(std::move(sd));
         }
         rep.tracks = {est, truth};
+        // The simulator's obstacles, as a layer (1 where a cell lies within a cell of an obstacle): what the map
+        // should show, drawn faintly; absent on a real robot.
+        if (sc.obstacles && !sc.obstacles->empty()) {
+          telemetry::ReportLayer ob{"truth: obstacles", "-", {}, {}};
+          const nav::GridGeometry& mg = comp->navigation().grid().geometry();
+          ob.grid = {mg.origin_x_m, mg.origin_y_m, mg.resolution_m, mg.width_cells, mg.height_cells};
+          ob.values.assign(size_t(mg.width_cells) * size_t(mg.height_cells), NAN);
+          for (int cy = 0; cy < mg.height_cells; ++cy)
+            for (int cx = 0; cx < mg.width_cells; ++cx) {
+              const sim::Vec2 q(mg.origin_x_m + (cx + 0.5) * mg.resolution_m, mg.origin_y_m + (cy + 0.5) * mg.resolution_m);
+              if (sc.obstacles->inside(q) || sc.obstacles->distance_m(q) < mg.resolution_m) ob.values[size_t(mg.index(cx, cy))] = 1.0f;
+            }
+          rep.layers.push_back(std::move(ob));
+        }
         for (const nav::Polygon& z : comp->keep_out_zones()) {
           telemetry::ReportPolygon p;
           for (const nav::PointXY& q : z.vertices) p.x_m.push_back(q.x_m), p.y_m.push_back(q.y_m);

@@ -193,6 +193,7 @@ TEST(MissionFaults, LinkNoiseIsCountedAndTheMissionStaysSafe) {
   ASSERT_FALSE(j.empty());
   EXPECT_GT(j["link_bytes_corrupted"].get<int>(), 100);
   EXPECT_GT(j["frame_errors"].get<int>(), 10);
+  EXPECT_TRUE(has_decision(j, "frames dropped in 10 s (corrupt)")) << "the decision log says what the link did";
   EXPECT_EQ(j["collisions"].get<int>(), 0);
   ASSERT_EQ(j["samples"].size(), 1u);
   EXPECT_EQ(j["samples"][0]["status"], "taken");
