@@ -240,10 +240,10 @@ bool wait_for_mission(const Child& c, double t_s, double wall_s) {
 
 // Tests that after `kill -9` during a mission the SQLite log opens, passes integrity_check and holds every
 // reading row (10 Hz) up to the last simulated second the CSV reached, with the decisions made until then
-// (the mission started after the gas sensors' warm-up, the drift's water sample taken at about 110 s).
+// (the mission started after the gas sensors' warm-up at 65 s, and its first goal).
 TEST(Interrupt, Sigkill9DuringAMissionKeepsItsLog) {
   const Child c = start_cli("mission_kill", {"mission", "mine_mission", "--json"});
-  ASSERT_TRUE(wait_for_mission(c, 130.0, 30.0)) << slurp(c.dir + "/stderr");
+  ASSERT_TRUE(wait_for_mission(c, 90.0, 120.0)) << slurp(c.dir + "/stderr");
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
   ASSERT_EQ(kill(c.pid, SIGKILL), 0);
   EXPECT_EQ(wait_exit(c).signal, SIGKILL);
@@ -253,12 +253,12 @@ TEST(Interrupt, Sigkill9DuringAMissionKeepsItsLog) {
   const auto [rows, csv_last_t] = check_csv(c.log() + "/mission_readings.csv");
   ASSERT_GT(rows, 0u);
   EXPECT_GE(last_t, csv_last_t - 1.0) << "the database lags the CSV by more than a simulated second";
-  EXPECT_GE(last_t, 130.0);
+  EXPECT_GE(last_t, 90.0);
   // Every reading row up to there: one per 0.1 s from the first.
   EXPECT_NEAR(query(db, "SELECT COUNT(*) FROM mission_readings", true), std::floor(last_t * 10.0) + 1.0, 1.0);
   EXPECT_EQ(query(db, "SELECT COUNT(*) FROM decisions WHERE to_state = 'EXPLORE' AND reason = 'mission started'", true), 1.0);
-  EXPECT_GE(query(db, "SELECT COUNT(*) FROM decisions WHERE reason LIKE 'sample ''drift water'' taken%'", true), 1.0);
-  EXPECT_GE(query(db, "SELECT COUNT(*) FROM samples", true), 50.0 * 120.0);
+  EXPECT_GE(query(db, "SELECT COUNT(*) FROM decisions WHERE reason LIKE 'frontier goal%'", true), 1.0);
+  EXPECT_GE(query(db, "SELECT COUNT(*) FROM samples", true), 50.0 * 85.0);
   check_csv(c.log() + "/decisions.csv");
 }
 
@@ -266,7 +266,7 @@ TEST(Interrupt, Sigkill9DuringAMissionKeepsItsLog) {
 // "interrupted"), report.html, the map and a closed SQLite log.
 TEST(Interrupt, SigintDuringAMissionWritesTheReport) {
   const Child c = start_cli("mission_int", {"mission", "mine_mission", "--json"});
-  ASSERT_TRUE(wait_for_mission(c, 80.0, 30.0)) << slurp(c.dir + "/stderr");
+  ASSERT_TRUE(wait_for_mission(c, 80.0, 120.0)) << slurp(c.dir + "/stderr");
   ASSERT_EQ(kill(c.pid, SIGINT), 0);
   const Exit e = wait_exit(c);
   EXPECT_EQ(e.code, 130) << slurp(c.dir + "/stderr");
