@@ -89,6 +89,13 @@ NavigateParams navigate_defaults() {
   p.costmap.comfortable_tip_margin_rad = 0.30;
   p.max_mapping_yaw_rate_radps = 0.3;
   p.bias_prior_weight_s = 0.0;
+  // Scan matching against the rover's own map: the heading stays the gyro's (a half-revolution sweep of the
+  // cone scanner against a map drawn with the same heading says little about it), the match corrects the
+  // position alone, and the sweep's line normals come from neighbours up to 0.35 m apart (the scanner's
+  // points are 0.1–0.2 m apart on a wall 1–2 m away; with fewer than three neighbours a point has none).
+  p.matcher.estimate_yaw = false;
+  p.matcher.normal_radius_m = 0.35;
+  p.match_position_only = true;
   const double r = navigate_blocked_radius_m(p.costmap);
   p.planner.blocked_cost = std::max<uint8_t>(1, inflation_cost(p.costmap, r));
   return p;
@@ -128,6 +135,8 @@ std::string validate(const NavigateParams& p) {
       {"match_covariance_scale", p.match_covariance_scale, 1e-3, 1e6},
       {"match_prefilter_m", p.match_prefilter_m, 0.01, 100},
       {"match_yaw_sigma_floor_rad", p.match_yaw_sigma_floor_rad, 0, 100},
+      {"match_sigma_floor_m", p.match_sigma_floor_m, 0, 10},
+      {"match_position_gate_chi2", p.match_position_gate_chi2, 0.1, 1e9},
       {"costmap_period_s", p.costmap_period_s, 0.01, 60},
       {"replan_period_s", p.replan_period_s, 0.1, 3600},
       {"visibility_horizon_s", p.visibility_horizon_s, 0.1, 100},
@@ -504,7 +513,15 @@ void NavigateCompanion::try_match() {
         cov(2, 2) = std::max(cov(2, 2), p_.match_yaw_sigma_floor_rad * p_.match_yaw_sigma_floor_rad);
         cov(0, 2) = cov(2, 0) = cov(1, 2) = cov(2, 1) = 0;
       }
-      const PoseUpdateResult u = ekf_.update_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov);
+      PoseUpdateResult u;
+      if (p_.match_position_only) {
+        // The position alone, with the floor for what one sweep's points share (the map's cells, the cone).
+        Eigen::Matrix2d c2 = cov.topLeftCorner<2, 2>();
+        c2 += p_.match_sigma_floor_m * p_.match_sigma_floor_m * Eigen::Matrix2d::Identity();
+        u = ekf_.update_position(fix.x_m, fix.y_m, c2, p_.match_position_gate_chi2);
+      } else {
+        u = ekf_.update_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov);
+      }
       if (u.accepted) ++matches_accepted_;
     }
   }

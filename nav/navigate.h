@@ -136,6 +136,12 @@ struct NavigateParams {
   /// The match's heading enters the filter with at least this standing deviation, uncorrelated with the
   /// position (rad); 0: as the matcher says.
   double match_yaw_sigma_floor_rad = 0.2;
+  /// true: an accepted match corrects the position alone (OdometryEkf::update_position: the heading, bias
+  /// and χ keep their values), with match_sigma_floor_m added to its standard deviation on each axis and
+  /// the gate match_position_gate_chi2 (χ², 2 dof); false: the full pose (update_pose, the floors above).
+  bool match_position_only = false;
+  double match_sigma_floor_m = 0.10;          ///< (m), ≥ 0
+  double match_position_gate_chi2 = 13.8;     ///< (-), > 0
   // Executive.
   double costmap_period_s = 0.5;       ///< costmap rebuild period (s)
   double replan_period_s = 3.0;        ///< periodic replan (s)

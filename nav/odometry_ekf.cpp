@@ -56,6 +56,12 @@ std::string validate(const EkfParams& p) {
       {"wheel_noise_floor_rad", p.wheel_noise_floor_rad, 0, 1},
       {"wheel_yaw_noise_rad_per_m", p.wheel_yaw_noise_rad_per_m, 0, 100},
       {"yaw_random_walk_rad_per_sqrt_s", p.yaw_random_walk_rad_per_sqrt_s, 0, 10},
+      {"half_axle_base_m", p.half_axle_base_m, 0, 5},
+      {"slide_noise_per_scrub", p.slide_noise_per_scrub, 0, 10},
+      {"slide_noise_per_scrub_per_slope", p.slide_noise_per_scrub_per_slope, 0, 1000},
+      {"slide_per_scrub_per_slope", p.slide_per_scrub_per_slope, 0, 1000},
+      {"tilt_filter_s", p.tilt_filter_s, 0, 100},
+      {"slide_turn_angle_rad", p.slide_turn_angle_rad, -1.6, 1.6},
       {"gyro_noise_radps", p.gyro_noise_radps, 1e-6, 10},
       {"bias_random_walk_radps_per_sqrt_s", p.bias_random_walk_radps_per_sqrt_s, 0, 1},
       {"initial_bias_radps", p.initial_bias_radps, -1, 1},
@@ -233,6 +239,43 @@ bool OdometryEkf::predict(const OdometryInput& in) {
   xa(1) += dyw;
   xa(2) += dpsi;
   Pa = F * Pa * F.transpose() + G * Qu * G.transpose();
+  {
+    // Sliding in a skid turn: the contacts' mean slip path this step (body frame, the ICR kinematics).
+    const double a = params_.half_axle_base_m, b = 0.5 * C;
+    double scrub = 0;
+    for (int side = 0; side < 2; ++side) {
+      const double y = side == 0 ? b : -b;
+      const double rim = side == 0 ? vl : vr;
+      const double sx = dsx - dpsi * y - rim;
+      for (double x : {a, -a}) scrub += 0.25 * std::hypot(sx, dsy + dpsi * x);
+    }
+    if (finite(in.accel_mps2[0]) && finite(in.accel_mps2[1]) && finite(in.accel_mps2[2])) {
+      const Eigen::Vector3d f(in.accel_mps2[0], in.accel_mps2[1], in.accel_mps2[2]);
+      const double u = params_.tilt_filter_s > 0 ? std::min(1.0, in.dt_s / params_.tilt_filter_s) : 1.0;
+      accel_lp_ = accel_lp_valid_ ? Eigen::Vector3d(accel_lp_ + u * (f - accel_lp_)) : f;
+      accel_lp_valid_ = true;
+    }
+    double tan_tilt = 0;
+    if (accel_lp_valid_ && accel_lp_.z() > 0.1) {
+      const double fh = std::hypot(accel_lp_.x(), accel_lp_.y());
+      tan_tilt = std::min(1.0, fh / accel_lp_.z());
+      const double kenv = params_.slide_per_scrub_per_slope;
+      if (fh > 1e-6 && kenv > 0) {
+        // The specific force's ground-plane part points uphill (body frame); the slide goes the other way.
+        const double k = kenv * tan_tilt * scrub / fh;
+        const double aenv = params_.slide_turn_angle_rad;
+        const double turn = dpsi > 0 ? -aenv : (dpsi < 0 ? aenv : 0.0);
+        const double ct = std::cos(turn), st = std::sin(turn);
+        const double dx0 = -k * accel_lp_.x(), dy0 = -k * accel_lp_.y();
+        const double bx = ct * dx0 - st * dy0, by = st * dx0 + ct * dy0;
+        xa(0) += cp * bx - sp * by;
+        xa(1) += sp * bx + cp * by;
+      }
+    }
+    const double sig = scrub * (params_.slide_noise_per_scrub + params_.slide_noise_per_scrub_per_slope * tan_tilt);
+    Pa(0, 0) += sig * sig;
+    Pa(1, 1) += sig * sig;
+  }
   if (bias_index_ >= 0) {
     const double q = params_.bias_random_walk_radps_per_sqrt_s;
     Pa(bias_index_, bias_index_) += q * q * in.dt_s;
@@ -295,6 +338,29 @@ PoseUpdateResult OdometryEkf::update_pose(double x_m, double y_m, double yaw_rad
   IKH.leftCols<3>() -= K;
   P_ = IKH * P_ * IKH.transpose() + K * cov * K.transpose();
   if (chi_index_ >= 0) x_(chi_index_) = std::min(kChiMax, std::max(kChiMin, x_(chi_index_)));
+  symmetrise();
+  res.accepted = true;
+  return res;
+}
+
+PoseUpdateResult OdometryEkf::update_position(double x_m, double y_m, const Eigen::Matrix2d& cov, double gate_chi2) {
+  PoseUpdateResult res;
+  if (!(finite(x_m) && finite(y_m)) || !cov.allFinite()) return res;
+  Eigen::LLT<Eigen::Matrix2d> llt_r(cov);
+  if (llt_r.info() != Eigen::Success) return res;
+  const Eigen::Vector2d innov(x_m - x_(0), y_m - x_(1));
+  const Eigen::Matrix2d S = P_.topLeftCorner<2, 2>() + cov;
+  Eigen::LLT<Eigen::Matrix2d> llt(S);
+  if (llt.info() != Eigen::Success) return res;
+  res.mahalanobis2 = innov.dot(llt.solve(innov));
+  if (!(res.mahalanobis2 <= gate_chi2)) return res;
+  const int n = n_;
+  Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxStates + 1, 2> K = Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxStates + 1, 2>::Zero(n, 2);
+  K.topRows<2>() = llt.solve(P_.topLeftCorner<2, 2>()).transpose();
+  x_ += K * innov;
+  Matrix IKH = Matrix::Identity(n, n);
+  IKH.leftCols<2>() -= K;
+  P_ = IKH * P_ * IKH.transpose() + K * cov * K.transpose();
   symmetrise();
   res.accepted = true;
   return res;

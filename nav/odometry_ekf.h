@@ -80,6 +80,24 @@ struct EkfParams {
   /// Yaw the wheels cannot see (sliding, being pushed, turning with locked wheels): a random walk of the
   /// heading while not standing still (rad/√s).
   double yaw_random_walk_rad_per_sqrt_s = 0.05;
+  /// Sliding the wheels do not see: in a skid turn the four contacts scrub over the ground, their friction is
+  /// saturated, and any side force (the downhill pull of gravity on a cross-fall, a bump) moves the body
+  /// with it. The scrub is the mean slip path of the contacts at (±half_axle_base_m, ±track_m/2) in the
+  /// ICR kinematics (m per step); the body position gets a random walk in the ground plane with standard
+  /// deviation scrub · (slide_noise_per_scrub + slide_noise_per_scrub_per_slope · tan θ), θ the tilt from
+  /// the accelerometer (0 when it is invalid). Straight rolling scrubs nothing.
+  double half_axle_base_m = 0.10;               ///< a: front–rear contact offset from the centre (m)
+  double slide_noise_per_scrub = 0.1;           ///< (m per m of scrub)
+  double slide_noise_per_scrub_per_slope = 6;   ///< (m per m of scrub per unit tan θ)
+  /// The mean of that slide: the body moves downhill (the direction of gravity in the ground plane, from the
+  /// accelerometer) by slide_per_scrub_per_slope · tan θ · scrub per step (m per m of scrub per unit tan θ).
+  double slide_per_scrub_per_slope = 6;
+  /// ... turned from downhill against the direction of the turn by this angle (rad): a skid turn to the
+  /// left slides down and to the right of the fall line, and the other way.
+  double slide_turn_angle_rad = 0.35;
+  /// The tilt comes from the accelerometer low-passed with this time constant (s), so that the rover's own
+  /// accelerations and vibration do not look like a slope.
+  double tilt_filter_s = 1.0;
   double gyro_noise_radps = 0.005;            ///< white noise of one gyro reading (rad/s)
   double bias_random_walk_radps_per_sqrt_s = 1e-4;  ///< bias drift (rad/s/√s)
   double initial_bias_radps = 0.0;            ///< bias at start (rad/s)
@@ -127,6 +145,12 @@ class OdometryEkf {
   PoseUpdateResult update_pose(double x_m, double y_m, double yaw_rad, const Eigen::Matrix3d& covariance,
                                double gate_chi2 = NAN);
 
+  /// External position fix (x, y) with its 2×2 covariance (m²) that corrects the position alone: the gain's
+  /// rows of the heading, the bias and χ are zero (a Schmidt "consider" update; the covariance follows the
+  /// Joseph form for that gain), so a fix whose errors are not the filter's model of them cannot turn the
+  /// heading through the position–heading correlation. Gate and rejection as update_pose (2 dof).
+  PoseUpdateResult update_position(double x_m, double y_m, const Eigen::Matrix2d& covariance, double gate_chi2);
+
   double x_m() const { return x_(0); }
   double y_m() const { return x_(1); }
   double yaw_rad() const { return x_(2); }  ///< accumulates (not wrapped)
@@ -156,6 +180,8 @@ class OdometryEkf {
   int accel_count_ = 0;
   int accel_head_ = 0;
   bool still_ = false;
+  Eigen::Vector3d accel_lp_ = Eigen::Vector3d::Zero();
+  bool accel_lp_valid_ = false;
 };
 
 }  // namespace nav

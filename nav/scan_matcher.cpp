@@ -133,6 +133,7 @@ std::string validate(const ScanMatchParams& p) {
       {"min_information_ratio", p.min_information_ratio, 0, 1},
       {"max_correction_m", p.max_correction_m, 0, 100},
       {"max_correction_rad", p.max_correction_rad, 0, 4},
+      {"correlative_gain", p.correlative_gain, 1e-6, 1},
   });
   if (!e.empty()) return e;
   if (p.search_xy_m / p.search_step_xy_m > 200 || p.search_yaw_rad / p.search_step_yaw_rad > 200)
@@ -169,7 +170,7 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
   // --- Correlative search: the best cell-level alignment in the window (ties go to the prior) ---
   const double sc2 = 2 * std::pow(std::max(p.sigma_m, p.search_step_xy_m), 2);
   const int nxy = static_cast<int>(std::floor(p.search_xy_m / p.search_step_xy_m + 1e-9));
-  const int nyaw = static_cast<int>(std::floor(p.search_yaw_rad / p.search_step_yaw_rad + 1e-9));
+  const int nyaw = p.estimate_yaw ? static_cast<int>(std::floor(p.search_yaw_rad / p.search_step_yaw_rad + 1e-9)) : 0;
   std::vector<Eigen::Vector2d> rot(n);
   double best = -1;
   Pose2d best_pose = prior;
@@ -195,61 +196,7 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
       }
   }
 
-  // --- Gauss–Newton (Levenberg-damped) on the point-to-map distances with Huber weights ---
-  auto cost_and_system = [&](const Pose2d& q, Eigen::Matrix3d* H, Eigen::Vector3d* g) {
-    const double c = std::cos(q.yaw_rad), s = std::sin(q.yaw_rad);
-    double cost = 0;
-    if (H) H->setZero();
-    if (g) g->setZero();
-    for (size_t i = 0; i < n; ++i) {
-      const double sx = c * pts[i].x() - s * pts[i].y(), sy = s * pts[i].x() + c * pts[i].y();
-      double gx, gy;
-      const double d = field.distance_m(q.x_m + sx, q.y_m + sy, gx, gy);
-      if (d >= field.max_distance_m()) {  // no information outside the field's reach: a constant cost
-        cost += p.huber_m * (field.max_distance_m() - 0.5 * p.huber_m);
-        continue;
-      }
-      const double ad = std::abs(d);
-      const double w = ad <= p.huber_m ? 1.0 : p.huber_m / ad;
-      cost += ad <= p.huber_m ? 0.5 * d * d : p.huber_m * (ad - 0.5 * p.huber_m);
-      if (H) {
-        const Eigen::Vector3d J(gx, gy, -gx * sy + gy * sx);
-        *H += w * J * J.transpose();
-        *g += w * J * d;
-      }
-    }
-    return cost;
-  };
-  Pose2d q = best_pose;
-  Eigen::Matrix3d H;
-  Eigen::Vector3d g;
-  double cost = cost_and_system(q, &H, &g);
-  double mu = 1e-3;
-  for (int it = 0; it < p.max_iterations; ++it) {
-    res.iterations = it + 1;
-    Eigen::Matrix3d A = H;
-    A.diagonal() += mu * H.diagonal() + Eigen::Vector3d::Constant(1e-9);
-    const Eigen::Vector3d delta = -A.ldlt().solve(g);
-    if (!delta.allFinite()) break;
-    const Pose2d cand{q.x_m + delta(0), q.y_m + delta(1), q.yaw_rad + delta(2)};
-    Eigen::Matrix3d Hc;
-    Eigen::Vector3d gc;
-    const double cc = cost_and_system(cand, &Hc, &gc);
-    if (cc <= cost) {
-      q = cand;
-      cost = cc;
-      H = Hc;
-      g = gc;
-      mu = std::max(1e-6, mu * 0.3);
-      if (std::abs(delta(0)) < 1e-5 && std::abs(delta(1)) < 1e-5 && std::abs(delta(2)) < 1e-5) break;
-    } else {
-      mu *= 10;
-      if (mu > 1e6) break;
-    }
-  }
-  res.pose = q;
-
-  // --- Quality, information, covariance, degeneracy ---
+  // --- Surface normals of the sweep ---
   // The information uses each point's surface normal from its neighbours in the sweep (a line fit within
   // normal_radius_m), not the field's gradient: a wall drawn into cells is a staircase whose gradient has
   // components along the wall, which would make a featureless corridor look constrained along its axis.
@@ -274,6 +221,93 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
       if (e2.eigenvalues()(0) <= 0.1 * e2.eigenvalues()(1)) normal_B[i] = e2.eigenvectors().col(0);
     }
   }
+  // --- Gauss–Newton (Levenberg-damped) on the point-to-map distances with Huber weights ---
+  auto cost_and_system = [&](const Pose2d& q, Eigen::Matrix3d* H, Eigen::Vector3d* g) {
+    const double c = std::cos(q.yaw_rad), s = std::sin(q.yaw_rad);
+    double cost = 0;
+    if (H) H->setZero();
+    if (g) g->setZero();
+    for (size_t i = 0; i < n; ++i) {
+      const double sx = c * pts[i].x() - s * pts[i].y(), sy = s * pts[i].x() + c * pts[i].y();
+      double gx, gy;
+      const double d = field.distance_m(q.x_m + sx, q.y_m + sy, gx, gy);
+      if (d >= field.max_distance_m()) {  // no information outside the field's reach: a constant cost
+        cost += p.huber_m * (field.max_distance_m() - 0.5 * p.huber_m);
+        continue;
+      }
+      // A point on a line of the sweep is pulled only across that line: the residual is its offset from
+      // the nearest wall (d along the field's gradient) projected on its own normal. Near the end of a wall
+      // the map has drawn so far, the gradient runs along the wall, not across it, and such a point would
+      // otherwise drag the sweep back onto the mapped part (a pull along a featureless corridor).
+      double r = d;
+      Eigen::Vector3d J(gx, gy, -gx * sy + gy * sx);
+      if (normal_B[i].squaredNorm() > 0) {
+        const double nx = c * normal_B[i].x() - s * normal_B[i].y(), ny = s * normal_B[i].x() + c * normal_B[i].y();
+        const double gn = std::hypot(gx, gy);
+        const double along = gn > 1e-9 ? (gx * nx + gy * ny) / gn : 0.0;
+        r = d * along;  // the signed offset along the normal (the gradient points away from the wall)
+        J = Eigen::Vector3d(nx, ny, -nx * sy + ny * sx);
+      }
+      const double ad = std::abs(r);
+      const double w = ad <= p.huber_m ? 1.0 : p.huber_m / ad;
+      cost += ad <= p.huber_m ? 0.5 * r * r : p.huber_m * (ad - 0.5 * p.huber_m);
+      if (H) {
+        *H += w * J * J.transpose();
+        *g += w * J * r;
+      }
+    }
+    return cost;
+  };
+  auto refine = [&](Pose2d q, double& cost, int& iterations) {
+    Eigen::Matrix3d H;
+    Eigen::Vector3d g;
+    cost = cost_and_system(q, &H, &g);
+    double mu = 1e-3;
+    iterations = 0;
+    for (int it = 0; it < p.max_iterations; ++it) {
+      iterations = it + 1;
+      Eigen::Matrix3d A = H;
+      A.diagonal() += mu * H.diagonal() + Eigen::Vector3d::Constant(1e-9);
+      Eigen::Vector3d rhs = g;
+      if (!p.estimate_yaw) {  // the heading is held: solve for the translation alone
+        A.row(2).setZero();
+        A.col(2).setZero();
+        A(2, 2) = 1;
+        rhs(2) = 0;
+      }
+      const Eigen::Vector3d delta = -A.ldlt().solve(rhs);
+      if (!delta.allFinite()) break;
+      const Pose2d cand{q.x_m + delta(0), q.y_m + delta(1), q.yaw_rad + delta(2)};
+      Eigen::Matrix3d Hc;
+      Eigen::Vector3d gc;
+      const double cc = cost_and_system(cand, &Hc, &gc);
+      if (cc <= cost) {
+        q = cand;
+        cost = cc;
+        H = Hc;
+        g = gc;
+        mu = std::max(1e-6, mu * 0.3);
+        if (std::abs(delta(0)) < 1e-5 && std::abs(delta(1)) < 1e-5 && std::abs(delta(2)) < 1e-5) break;
+      } else {
+        mu *= 10;
+        if (mu > 1e6) break;
+      }
+    }
+    return q;
+  };
+  // From the correlative optimum and from the prior: the correlative score counts a point by its distance
+  // to any wall, so points just beyond the end of a wall the map has drawn so far pull the sweep back along
+  // it; the projected residuals do not. The correlative start wins only by a clearly lower cost.
+  double cost_corr = 0, cost_prior = 0;
+  int it_corr = 0, it_prior = 0;
+  const Pose2d q_corr = refine(best_pose, cost_corr, it_corr);
+  const Pose2d q_prior = refine(prior, cost_prior, it_prior);
+  const bool use_corr = cost_corr < p.correlative_gain * cost_prior;
+  const Pose2d q = use_corr ? q_corr : q_prior;
+  res.iterations = use_corr ? it_corr : it_prior;
+  res.pose = q;
+
+  // --- Quality, information, covariance, degeneracy ---
   const double c = std::cos(q.yaw_rad), s = std::sin(q.yaw_rad);
   Eigen::Matrix3d Hi = Eigen::Matrix3d::Zero();
   int inliers = 0;
@@ -289,7 +323,11 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
       sum_d2 += d * d;
       if (normal_B[i].squaredNorm() > 0) {
         const double nx = c * normal_B[i].x() - s * normal_B[i].y(), ny = s * normal_B[i].x() + c * normal_B[i].y();
-        const Eigen::Vector3d J(nx, ny, -nx * sy + ny * sx);
+        // Only where the map's wall runs the same way as the sweep's line (not at the end of a mapped wall,
+        // where the nearest occupied cell lies along the line): the projected residual's weight.
+        const double gn = std::hypot(gx, gy);
+        const double along = d < 0.5 * field.resolution_m() ? 1.0 : (gn > 1e-9 ? std::abs(gx * nx + gy * ny) / gn : 0.0);
+        const Eigen::Vector3d J = along * Eigen::Vector3d(nx, ny, -nx * sy + ny * sx);
         Hi += J * J.transpose();
       }
     }
@@ -299,20 +337,40 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
   res.rms_m = inliers ? std::sqrt(sum_d2 / inliers) : 0;
   const double sigma = std::max(p.sigma_m, res.rms_m);
   Hi /= sigma * sigma;
+  if (!p.estimate_yaw) {
+    // The heading was not matched: no information about it, and the translation's alone.
+    Hi.row(2).setZero();
+    Hi.col(2).setZero();
+  }
   const double radius = std::max(0.1, std::sqrt(r2 / n));
   const Eigen::Vector3d scale(1, 1, 1 / radius);
   const Eigen::Matrix3d Hs = scale.asDiagonal() * Hi * scale.asDiagonal();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(Hs);
-  const double lmin = std::max(0.0, es.eigenvalues()(0)), lmax = std::max(0.0, es.eigenvalues()(2));
+  double lmin = std::max(0.0, es.eigenvalues()(0)), lmax = std::max(0.0, es.eigenvalues()(2));
   res.degenerate_direction = es.eigenvectors().col(0).normalized();
+  if (!p.estimate_yaw) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> e2(Hs.topLeftCorner<2, 2>());
+    lmin = std::max(0.0, e2.eigenvalues()(0));
+    lmax = std::max(0.0, e2.eigenvalues()(1));
+    res.degenerate_direction = Eigen::Vector3d(e2.eigenvectors()(0, 0), e2.eigenvectors()(1, 0), 0).normalized();
+  }
   {
     Eigen::Index imax;
     res.degenerate_direction.cwiseAbs().maxCoeff(&imax);
     if (res.degenerate_direction(imax) < 0) res.degenerate_direction = -res.degenerate_direction;  // largest +
   }
   res.weakest_sigma_m = lmin > 0 ? 1 / std::sqrt(lmin) : std::numeric_limits<double>::infinity();
+  if (!p.estimate_yaw) {
+    res.covariance = Eigen::Matrix3d::Identity() * 1e6;
+    const Eigen::Matrix2d h2 = Hi.topLeftCorner<2, 2>();
+    if (lmin > 0 && std::abs(h2.determinant()) > 0) {
+      const Eigen::Matrix2d c2 = h2.inverse();
+      res.covariance.topLeftCorner<2, 2>() = 0.5 * (c2 + c2.transpose());
+    }
+  }
   Eigen::LDLT<Eigen::Matrix3d> ldlt(Hi);
-  if (lmin > 0 && ldlt.info() == Eigen::Success) {
+  if (!p.estimate_yaw) {
+  } else if (lmin > 0 && ldlt.info() == Eigen::Success) {
     res.covariance = ldlt.solve(Eigen::Matrix3d::Identity());
     res.covariance = 0.5 * (res.covariance + res.covariance.transpose()).eval();
   } else {

@@ -79,6 +79,13 @@ struct ScanMatchParams {
   /// Refuse corrections larger than this (m, rad): a jump the prior's uncertainty cannot explain.
   double max_correction_m = 0.5;
   double max_correction_rad = 0.3;
+  /// false: the heading stays the prior's and only the translation is matched (the result's yaw variance is
+  /// then 1e6 rad², uncorrelated). For a rover whose gyro keeps the heading better than one sweep of a slow
+  /// cone scanner against its own map can.
+  bool estimate_yaw = true;
+  /// The refinement is run from the correlative optimum and from the prior; the correlative one is kept
+  /// when its cost is below this fraction of the prior's (-), in (0, 1].
+  double correlative_gain = 1.0;
 };
 
 /// Empty when p is valid, else "field: must be … (got …)".
