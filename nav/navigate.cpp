@@ -93,6 +93,10 @@ NavigateParams navigate_defaults() {
   // cone scanner against a map drawn with the same heading says little about it), the match corrects the
   // position alone, and the sweep's line normals come from neighbours up to 0.35 m apart (the scanner's
   // points are 0.1–0.2 m apart on a wall 1–2 m away; with fewer than three neighbours a point has none).
+  // Sliding in skid turns: a little even on level ground (the map matches take it back), and the slope's
+  // share from a smaller tilt than the filter's default dead band (the rover corrects against its map).
+  p.ekf.slide_noise_per_scrub = 0.1;
+  p.ekf.tilt_deadband = 0.005;
   p.matcher.estimate_yaw = false;
   p.matcher.normal_radius_m = 0.35;
   p.match_position_only = true;
@@ -587,12 +591,17 @@ bool NavigateCompanion::plan(const char* reason) {
   PlanResult r = planner_.plan(costmap_, start, goal);
   bool prepend = false;
   bool tight = false;
-  if (r.status == PlanStatus::kNoPath || r.status == PlanStatus::kStartInLethal || r.status == PlanStatus::kSearchLimit) {
+  // A goal in the wider blocked band but clear of the tight one (a goal in the middle of a 1 m corridor whose
+  // walls the cone's smearing and the pose error draw a little thick) is tried with the tight planner too; a
+  // goal inside an obstacle or within the footprint's inscribed radius of one stays goal_in_lethal.
+  const bool goal_in_band = r.status == PlanStatus::kGoalInLethal && costmap_.cost_at(goal) < tight_blocked_cost_;
+  if (r.status == PlanStatus::kNoPath || r.status == PlanStatus::kStartInLethal || r.status == PlanStatus::kSearchLimit ||
+      goal_in_band) {
     // No way with the usual clearance: a passage that the cone's smearing makes look narrower than it is
     // from afar (not a goal inside an obstacle's inflated zone: that one stays unreachable). Plan with the footprint's inscribed radius alone; the safety check
     // keeps the real footprint clear, and the map sharpens as the rover gets closer.
     const PlanResult t = planner_tight_.plan(costmap_, start, goal);
-    if (t.status == PlanStatus::kOk || r.status == PlanStatus::kStartInLethal) r = t, tight = true;
+    if (t.status == PlanStatus::kOk || r.status == PlanStatus::kStartInLethal || goal_in_band) r = t, tight = true;
   }
   if (r.status == PlanStatus::kStartInLethal) {
     // The rover stands in the inflated zone (next to a wall it now sees): plan from the nearest passable

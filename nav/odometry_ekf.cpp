@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -61,6 +62,7 @@ std::string validate(const EkfParams& p) {
       {"slide_noise_per_scrub_per_slope", p.slide_noise_per_scrub_per_slope, 0, 1000},
       {"slide_per_scrub_per_slope", p.slide_per_scrub_per_slope, 0, 1000},
       {"tilt_filter_s", p.tilt_filter_s, 0, 100},
+      {"tilt_deadband", p.tilt_deadband, 0, 1},
       {"slide_turn_angle_rad", p.slide_turn_angle_rad, -1.6, 1.6},
       {"gyro_noise_radps", p.gyro_noise_radps, 1e-6, 10},
       {"bias_random_walk_radps_per_sqrt_s", p.bias_random_walk_radps_per_sqrt_s, 0, 1},
@@ -250,7 +252,10 @@ bool OdometryEkf::predict(const OdometryInput& in) {
       for (double x : {a, -a}) scrub += 0.25 * std::hypot(sx, dsy + dpsi * x);
     }
     if (finite(in.accel_mps2[0]) && finite(in.accel_mps2[1]) && finite(in.accel_mps2[2])) {
-      const Eigen::Vector3d f(in.accel_mps2[0], in.accel_mps2[1], in.accel_mps2[2]);
+      // Gravity alone: the centripetal part of the rover's own acceleration (v·ω across it) taken out of the
+      // specific force; what is left of its accelerations along its track averages out in the low-pass.
+      const double v = dsx / in.dt_s, w = dpsi / in.dt_s;
+      const Eigen::Vector3d f(in.accel_mps2[0], in.accel_mps2[1] - v * w, in.accel_mps2[2]);
       const double u = params_.tilt_filter_s > 0 ? std::min(1.0, in.dt_s / params_.tilt_filter_s) : 1.0;
       accel_lp_ = accel_lp_valid_ ? Eigen::Vector3d(accel_lp_ + u * (f - accel_lp_)) : f;
       accel_lp_valid_ = true;
@@ -258,7 +263,7 @@ bool OdometryEkf::predict(const OdometryInput& in) {
     double tan_tilt = 0;
     if (accel_lp_valid_ && accel_lp_.z() > 0.1) {
       const double fh = std::hypot(accel_lp_.x(), accel_lp_.y());
-      tan_tilt = std::min(1.0, fh / accel_lp_.z());
+      tan_tilt = std::clamp(fh / accel_lp_.z() - params_.tilt_deadband, 0.0, 1.0);
       const double kenv = params_.slide_per_scrub_per_slope;
       if (fh > 1e-6 && kenv > 0) {
         // The specific force's ground-plane part points uphill (body frame); the slide goes the other way.

@@ -87,7 +87,7 @@ struct EkfParams {
   /// deviation scrub · (slide_noise_per_scrub + slide_noise_per_scrub_per_slope · tan θ), θ the tilt from
   /// the accelerometer (0 when it is invalid). Straight rolling scrubs nothing.
   double half_axle_base_m = 0.10;               ///< a: front–rear contact offset from the centre (m)
-  double slide_noise_per_scrub = 0.1;           ///< (m per m of scrub)
+  double slide_noise_per_scrub = 0.0;           ///< (m per m of scrub)
   double slide_noise_per_scrub_per_slope = 6;   ///< (m per m of scrub per unit tan θ)
   /// The mean of that slide: the body moves downhill (the direction of gravity in the ground plane, from the
   /// accelerometer) by slide_per_scrub_per_slope · tan θ · scrub per step (m per m of scrub per unit tan θ).
@@ -98,6 +98,9 @@ struct EkfParams {
   /// The tilt comes from the accelerometer low-passed with this time constant (s), so that the rover's own
   /// accelerations and vibration do not look like a slope.
   double tilt_filter_s = 1.0;
+  /// tan θ below this counts as level, above it counts less by it (-): an accelerometer's bias and what is
+  /// left of the rover's own acceleration do not make a slide on level ground.
+  double tilt_deadband = 0.02;
   double gyro_noise_radps = 0.005;            ///< white noise of one gyro reading (rad/s)
   double bias_random_walk_radps_per_sqrt_s = 1e-4;  ///< bias drift (rad/s/√s)
   double initial_bias_radps = 0.0;            ///< bias at start (rad/s)
