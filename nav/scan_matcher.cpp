@@ -245,8 +245,10 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
         const double nx = c * normal_B[i].x() - s * normal_B[i].y(), ny = s * normal_B[i].x() + c * normal_B[i].y();
         const double gn = std::hypot(gx, gy);
         const double along = gn > 1e-9 ? (gx * nx + gy * ny) / gn : 0.0;
-        r = d * along;  // the signed offset along the normal (the gradient points away from the wall)
-        J = Eigen::Vector3d(nx, ny, -nx * sy + ny * sx);
+        // The signed offset along the normal (the gradient points away from the wall); none where the map's
+        // nearest wall does not run along the sweep's line (the end of a wall drawn so far, a corner).
+        r = std::abs(along) >= 0.7 || d < 0.5 * field.resolution_m() ? d * along : 0.0;
+        J = r != 0.0 ? Eigen::Vector3d(nx, ny, -nx * sy + ny * sx) : Eigen::Vector3d::Zero();
       }
       const double ad = std::abs(r);
       const double w = ad <= p.huber_m ? 1.0 : p.huber_m / ad;

@@ -85,7 +85,7 @@ struct ScanMatchParams {
   bool estimate_yaw = true;
   /// The refinement is run from the correlative optimum and from the prior; the correlative one is kept
   /// when its cost is below this fraction of the prior's (-), in (0, 1].
-  double correlative_gain = 1.0;
+  double correlative_gain = 0.9;
 };
 
 /// Empty when p is valid, else "field: must be … (got …)".

@@ -72,6 +72,41 @@ TEST(Odometry, DISABLED_ClosedCourseMapCorrectionWithin30cm) {
   }
 }
 
+// Tests the skid-turn slide model of the odometry EKF (docs/estimation.md) against the simulator: on a
+// plane with a 10 % cross-fall a square route with a spin at every corner (two laps, about 24 m, 16 quarter
+// or three-eighth turns) is driven; every skid turn slides the rover down the fall line, which the wheels do
+// not see. The gyro + slip-model estimate ends within 1.0 m of the truth on ground of friction 0.55 and 0.8
+// (without the slide model, measured: 2.13 m and 1.70 m).
+TEST(Odometry, SkidTurnsOnACrossFallSlideDownhillAndTheEkfFollows) {
+  REQUIRE_CLI();
+  for (const char* mu : {"0.55", "0.8"}) {
+    const fs::path file = fs::temp_directory_path() / (std::string("georover_crossfall_") + mu + ".toml");
+    {
+      std::FILE* f = std::fopen(file.c_str(), "w");
+      ASSERT_NE(f, nullptr);
+      std::fprintf(f,
+                   "[scenario]\nname = \"crossfall\"\nduration_s = 20\nseed = 31\n[controller]\nsend_gains = true\n"
+                   "[start]\nx_m = 0.8\ny_m = 0.6\n[terrain]\ntype = \"plane\"\ngrade_y = 0.10\nfriction_coeff = %s\n"
+                   "rolling_resistance_coeff = 0.06\n",
+                   mu);
+      std::fclose(f);
+    }
+    const georover_test::CliRunSplit r = georover_test::run_split(
+        "odometry " + file.string() +
+        " --waypoints '1.5,0 1.5,1.5 0,1.5 0,0 1.5,1.5 1.5,0 0,1.5 0,0' --laps 2 --json --no-map");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_GT(j["distance_m"].get<double>(), 20.0) << mu;
+    double gyro_slip = -1;
+    for (const auto& e : j["estimators"])
+      if (e["name"] == "wheels+gyro+slip") gyro_slip = e["error_m"];
+    std::printf("friction %s: %.1f m driven, wheels+gyro+slip %.3f m off\n", mu, j["distance_m"].get<double>(), gyro_slip);
+    EXPECT_GE(gyro_slip, 0.0) << mu;
+    EXPECT_LT(gyro_slip, 1.0) << mu;
+    fs::remove(file);
+  }
+}
+
 // Tests that bad routes and options are one line on stderr, nothing on stdout, exit 2, and nothing runs.
 TEST(Odometry, BadOptionsExit2) {
   REQUIRE_CLI();

@@ -148,6 +148,39 @@ TEST(ScanMatcher, RefusesAFeaturelessCorridorAlongItsAxis) {
   EXPECT_GT(std::abs(r2.degenerate_direction.x() * std::cos(th) + r2.degenerate_direction.y() * std::sin(th)), 0.95);
 }
 
+// Tests that a sweep that sees a corridor's walls further than the map has drawn them so far (the rover
+// drove on; the map's walls end 0.7 m ahead of it) is not dragged back along the corridor: the points beyond
+// the mapped ends lie on the same lines, so the match leaves the position along the axis where the prior put
+// it and still corrects across it.
+// KNOWN FAILURE, disabled: with the distance to the nearest wall cell as the residual (before the point-to-line
+// residual) the three seeds were dragged back 0.14–0.19 m; with it, seeds 3 and 5 stay within 0.05 m and seed 4
+// is still dragged 0.18 m (the correlative search's optimum wins on cost). The map would have to say which
+// cells it has not seen yet.
+TEST(ScanMatcher, DISABLED_DoesNotDragASweepTowardsTheEndOfAMappedWall) {
+  const std::vector<Segment> mapped = {{-1.5, -0.6, 1.2, -0.6}, {-1.5, 0.6, 1.2, 0.6}};
+  const std::vector<Segment> real = {{-20, -0.6, 20, -0.6}, {-20, 0.6, 20, 0.6}};
+  const LikelihoodField field(grid_of(mapped, -2.5, -1.5, 3.5, 1.5), 1.0);
+  for (unsigned seed : {3u, 4u, 5u}) {
+    const Pose2d truth{0.5, 0.0, 0.0};
+    const auto pts = sweep(real, truth, 2.0, 2.0, 0.01, seed);
+    // Only the points near a wall the map has (what navigate's prefilter keeps): those up to 0.3 m past the ends.
+    std::vector<Eigen::Vector2d> near;
+    for (const auto& p : pts)
+      if (field.distance_nearest_m(truth.x_m + p.x(), truth.y_m + p.y()) <= 0.3) near.push_back(p);
+    const Pose2d prior{truth.x_m, truth.y_m + 0.08, truth.yaw_rad};
+    const auto r = nav::match_scan(field, near, prior);
+    EXPECT_NEAR(r.pose.x_m, prior.x_m, 0.05) << seed << " " << nav::to_string(r.status);
+    EXPECT_NEAR(r.pose.y_m, truth.y_m, 0.02) << seed;
+    nav::ScanMatchParams fixed;
+    fixed.estimate_yaw = false;
+    const auto rf = nav::match_scan(field, near, prior, fixed);
+    EXPECT_NEAR(rf.pose.x_m, prior.x_m, 0.05) << seed << " " << nav::to_string(rf.status);
+    EXPECT_NEAR(rf.pose.y_m, truth.y_m, 0.02) << seed;
+    EXPECT_EQ(rf.pose.yaw_rad, prior.yaw_rad);
+    EXPECT_GT(rf.covariance(2, 2), 1e5);
+  }
+}
+
 // Tests that points that do not belong to the map (a different place) are rejected as a poor match, and
 // that a sweep with too few points is refused.
 TEST(ScanMatcher, RejectsBadMatches) {
