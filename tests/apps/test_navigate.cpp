@@ -70,12 +70,9 @@ TEST(NavigateAcceptance, PillarMazeGoalInAPillarIsUnreachableAndTheNextBayIsReac
 
 // Tests, in the mine gallery (a 3 m drift on a 3 % grade, mud, a pillar, fallen rock, a side chamber), that
 // the rover reaches the chamber 15 m up the drift within 0.3 m of the truth, without a collision.
-// KNOWN FAILURE, disabled (README, navigate section): the chamber, 16 m up the drift. Measured on main after
-// the HOLD/braking rework merged (the executive's stops changed): seeds 1–10 reach it 0.227–0.481 m from the
-// truth, 5 of 10 within 0.3 m, no collision (`georover navigate mine_gallery --goal 16,2.6 --seed N --json`);
-// seed 7 (the scenario's) 0.308 m. Before that merge the same seed gave 0.17 m. The limit is the ~1 %
-// longitudinal odometry drift up the drift that the scan matching does not remove.
-TEST(NavigateAcceptance, DISABLED_MineGalleryChamber) {
+// Disabled before the skid-turn slide model and the point-to-line scan matching (nav-robust): seeds 1–10 then
+// reached it 0.227–0.481 m from the truth, 5 of 10 within 0.3 m (seed 7, the scenario's: 0.308 m).
+TEST(NavigateAcceptance, MineGalleryChamber) {
   REQUIRE_CLI();
   const nlohmann::json j = navigate_json("mine_gallery --goal 16,2.6 --goal-timeout 600");
   ASSERT_TRUE(j.contains("goals"));
@@ -83,11 +80,10 @@ TEST(NavigateAcceptance, DISABLED_MineGalleryChamber) {
   expect_reached(j["goals"][0]);
 }
 
-// KNOWN FAILURE, disabled (README, navigate section): then on to the face, 26 m from the start. The
-// odometry overestimates the distance up the drift by about 1 % (grade, mud) and the map the rover corrects
-// against was built with that drift, so the face is reached 0.36 m from the truth (0.23–0.57 m as the
-// executive's details changed).
-TEST(NavigateAcceptance, DISABLED_MineGalleryChamberThenFace) {
+// Then on to the face, 26 m from the start. Disabled before the skid-turn slide model and the point-to-line
+// scan matching (nav-robust): the face was reached 0.36 m from the truth (0/20 seeds within 0.3 m); now the
+// scenario's seed is within 0.3 m, and 16 of seeds 1–20 (README table).
+TEST(NavigateAcceptance, MineGalleryChamberThenFace) {
   REQUIRE_CLI();
   const nlohmann::json j = navigate_json("mine_gallery --goal 16,2.6 --goal 27,0 --goal-timeout 600");
   ASSERT_TRUE(j.contains("goals"));
