@@ -83,7 +83,14 @@ struct OdometryEvalParams {
   FollowerParams follower;             ///< its robot fields are overwritten from ekf
   SafetyParams safety;
   ScannerMount scanner;
-  ScanMatchParams match;
+  /// The matcher (its refinement from the correlative optimum alone, every point with a normal on the
+  /// point-to-line residual: on the shipped closed course its fixes move the safety check's points).
+  ScanMatchParams match = [] {
+    ScanMatchParams m;
+    m.correlative_gain = 1.0;
+    m.min_normal_agreement = 0.0;
+    return m;
+  }();
   ConeBeamModel beam;                  ///< the ranger's cone for the grid (max range from the robot)
   OccupancyParams occupancy;
   double map_resolution_m = 0.05;      ///< grid cell (m)

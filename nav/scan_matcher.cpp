@@ -134,6 +134,7 @@ std::string validate(const ScanMatchParams& p) {
       {"max_correction_m", p.max_correction_m, 0, 100},
       {"max_correction_rad", p.max_correction_rad, 0, 4},
       {"correlative_gain", p.correlative_gain, 1e-6, 1},
+      {"min_normal_agreement", p.min_normal_agreement, 0, 1},
   });
   if (!e.empty()) return e;
   if (p.search_xy_m / p.search_step_xy_m > 200 || p.search_yaw_rad / p.search_step_yaw_rad > 200)
@@ -247,7 +248,7 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
         const double along = gn > 1e-9 ? (gx * nx + gy * ny) / gn : 0.0;
         // The signed offset along the normal (the gradient points away from the wall); none where the map's
         // nearest wall does not run along the sweep's line (the end of a wall drawn so far, a corner).
-        r = std::abs(along) >= 0.7 || d < 0.5 * field.resolution_m() ? d * along : 0.0;
+        r = std::abs(along) >= p.min_normal_agreement || d < 0.5 * field.resolution_m() ? d * along : 0.0;
         J = r != 0.0 ? Eigen::Vector3d(nx, ny, -nx * sy + ny * sx) : Eigen::Vector3d::Zero();
       }
       const double ad = std::abs(r);

@@ -86,6 +86,9 @@ struct ScanMatchParams {
   /// The refinement is run from the correlative optimum and from the prior; the correlative one is kept
   /// when its cost is below this fraction of the prior's (-), in (0, 1].
   double correlative_gain = 0.9;
+  /// A point with a sweep normal gets no residual where |ĝ·n| (the field's gradient against its normal) is
+  /// below this (-), in [0, 1]; 0: always the point-to-line residual.
+  double min_normal_agreement = 0.7;
 };
 
 /// Empty when p is valid, else "field: must be … (got …)".
