@@ -94,7 +94,8 @@ std::string check(const MissionParams& p) {
                                 {"keep_out_radius_m", p.keep_out_radius_m, 0.05, 20},
                                 {"report_period_s", p.report_period_s, 0.1, 600},
                                 {"home_search_m", p.home_search_m, 0, 5},
-                                {"home_settle_s", p.home_settle_s, 0, 600}});
+                                {"home_settle_s", p.home_settle_s, 0, 600},
+                                {"home_attempts", double(p.home_attempts), 1, 100}});
   if (!e.empty()) return e;
   for (const auto& [name, v] : {std::pair<const char*, double>{"methane_r0_ohm", p.methane_r0_ohm}, {"co_r0_ohm", p.co_r0_ohm}})
     if (!std::isnan(v) && !(v >= 1 && v <= 1e8)) return std::string(name) + ": must be a number in [1, 1e8] ohm or unset (got " + std::to_string(v) + ")";
@@ -520,7 +521,8 @@ void MissionCompanion::check_goal(double t_s, double dt_s) {
     s << task_name(int(task)) << " goal (" << task_goal_.x_m << ", " << task_goal_.y_m << ") " << nav::to_string(st) << ": " << reason;
     log_action(t_s, s.str());
   }
-  if (task == Task::kHome && ok) home_goal_reached_ = true;
+  if (task == Task::kHome && ok) home_goal_reached_ = true, home_failures_ = 0;
+  if (task == Task::kHome && !ok) ++home_failures_;
   switch (task) {
     case Task::kFrontier:
       if (!ok) explorer_.report_unreachable(nav_->grid(), task_goal_);
@@ -771,7 +773,7 @@ void MissionCompanion::decide(double t_s) {
       log_action(t_s, fmt("at home by the estimate (%.2f m): standing %.0f s to let the localisation settle", home_d,
                           p_.home_settle_s));
     }
-  } else if (home_since_s_ >= 0 && task_ == Task::kNone) {
+  } else if (home_since_s_ >= 0 && task_ == Task::kNone && !home_stopped_short_) {
     home_since_s_ = -1;
     nav_->set_paused(false);
   }
@@ -969,6 +971,18 @@ void MissionCompanion::act(const Command& c, double t_s) {
     case State::kReturn:
       if (task_ == Task::kNone) {
         const double d = std::hypot(nav_->pose().x_m - home_.x_m, nav_->pose().y_m - home_.y_m);
+        if (home_failures_ >= p_.home_attempts && d <= p_.home_search_m + p_.spec.executive.home_reached_m) {
+          // Home stays out of the planner's reach a few metres' worth of tries running, yet the rover stands
+          // within reach of it: it stops here rather than abort the mission.
+          const nav::Pose2d q = nav_->pose();
+          home_goal_ = nav::PointXY{q.x_m, q.y_m};
+          home_goal_reached_ = true;
+          home_since_s_ = t_s - p_.home_settle_s;
+          home_stopped_short_ = true;
+          nav_->set_paused(true);
+          log_action(t_s, fmt("home not reachable in the map after %.0f tries: stopping %.2f m from it", double(home_failures_), d));
+          break;
+        }
         const bool settled = home_since_s_ >= 0 && t_s - home_since_s_ >= p_.home_settle_s;
         if (d > p_.spec.executive.home_reached_m && (home_since_s_ < 0 || settled)) {
           if (home_since_s_ >= 0) {

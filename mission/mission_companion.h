@@ -92,6 +92,9 @@ struct MissionParams {
   int investigate_ring_points = 6;    ///< points per ring, ≥ 3
   double keep_out_ahead_m = 0.8;      ///< an alarm's keep-out disc is centred this far ahead (m), > 0
   double keep_out_radius_m = 0.55;    ///< ... with this radius (m), > 0
+  /// Home this many tries in a row out of the planner's reach while the rover stands within home_search_m +
+  /// home_reached_m of it: it stops there (DONE says how far from home) instead of aborting, ≥ 1.
+  int home_attempts = 3;
   double home_settle_s = 10.0;        ///< the rover stands this long at home before it is done (s), ≥ 0
   double home_search_m = 1.0;         ///< home blocked in the map: the nearest acceptable place this close (m), ≥ 0
   double report_period_s = 5.0;       ///< the survey's report (the radiation fit) is recomputed this often (s), > 0
@@ -251,6 +254,8 @@ class MissionCompanion : public companion::Companion {
   nav::PointXY home_, home_goal_;
   bool home_goal_reached_ = false;
   double home_since_s_ = -1;
+  int home_failures_ = 0;
+  bool home_stopped_short_ = false;
   nav::PointXY last_passable_;
   bool has_passable_ = false;
   double last_passable_check_s_ = -1e300;
