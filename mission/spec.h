@@ -14,7 +14,7 @@ namespace mission {
 /// A place the user wants sampled with the probe.
 struct SamplePoint {
   std::string name;
-  double x_m = 0.0, y_m = 0.0;  ///< in the map frame, whose origin is the start pose (m)
+  double x_m = 0.0, y_m = 0.0;  ///< in the map frame: the scenario's world frame (m)
 };
 
 struct MissionSpec {
