@@ -271,20 +271,8 @@ void register_mission(CLI::App& app, int* exit_code) {
       return;
     }
     mission::MissionParams mp = mission_params_for(sc);
-    std::string calibration_note = "defaults (chi 1.65, gyro bias from standing still)";
-    if (!a->calibration.empty()) {
-      try {
-        const nav::Calibration c = nav::read_calibration(a->calibration);
-        nav::apply_calibration(c, mp.nav.ekf);
-        mp.nav.ekf.variant = nav::EkfVariant::wheels_gyro_slip();
-        mp.nav.follower.chi = std::max(1.0, c.chi);
-        calibration_note = a->calibration;
-      } catch (const nav::CalibrationError& e) {
-        std::cerr << who << ": --calibration: " << e.what() << "\n";
-        *exit_code = kExitBadInput;
-        return;
-      }
-    }
+    std::string calibration_note;
+    if (!apply_calibration_arg(a->calibration, mp.nav, &calibration_note, who, exit_code)) return;
     if (!a->gas_r0.empty()) {
       const size_t comma = a->gas_r0.find(',');
       const NumericSpec r0{1, 1e8, false, false, false, "ohm"};
@@ -374,6 +362,23 @@ void register_mission(CLI::App& app, int* exit_code) {
                              {nullptr, file.c_str(), nullptr, nullptr, nullptr, nullptr, nullptr, cells.c_str()});
     };
 
+    // The decisions made since the last call, into the SQLite log and decisions.csv.
+    auto write_new_decisions = [&]() {
+      for (const mission::DecisionRecord& d : comp->take_new_decisions()) {
+        const mission::Readings& q = d.readings;
+        log->db().insert_mixed(t_decisions,
+                               {d.t_s, 0, 0, 0, d.x_m, d.y_m, q.methane_ppm, q.co_ppm, q.h2s_ppm, q.oxygen_vol_pct, q.dose_usv_h,
+                                q.temperature_c, q.tip_margin_rad},
+                               {nullptr, d.from.c_str(), d.to.c_str(), d.reason.c_str(), nullptr, nullptr, nullptr, nullptr,
+                                nullptr, nullptr, nullptr, nullptr, nullptr});
+        char b[3][32];
+        std::snprintf(b[0], 32, "%.2f", d.t_s);
+        std::snprintf(b[1], 32, "%.3f", d.x_m);
+        std::snprintf(b[2], 32, "%.3f", d.y_m);
+        decisions_csv->row_text({b[0], d.from, d.to, d.reason, b[1], b[2]});
+      }
+    };
+
     // The run.
     std::vector<telemetry::ReportSeries> series;
     auto series_of = [&](const std::string& chart, const std::string& name) -> telemetry::ReportSeries& {
@@ -446,19 +451,7 @@ void register_mission(CLI::App& app, int* exit_code) {
       try {
         log->db().insert(t_readings, row, 26);
         readings_csv->row(row, 26);
-        for (const mission::DecisionRecord& d : comp->take_new_decisions()) {
-          const mission::Readings& q = d.readings;
-          log->db().insert_mixed(t_decisions,
-                                 {d.t_s, 0, 0, 0, d.x_m, d.y_m, q.methane_ppm, q.co_ppm, q.h2s_ppm, q.oxygen_vol_pct, q.dose_usv_h,
-                                  q.temperature_c, q.tip_margin_rad},
-                                 {nullptr, d.from.c_str(), d.to.c_str(), d.reason.c_str(), nullptr, nullptr, nullptr, nullptr,
-                                  nullptr, nullptr, nullptr, nullptr, nullptr});
-          char b[3][32];
-          std::snprintf(b[0], 32, "%.2f", d.t_s);
-          std::snprintf(b[1], 32, "%.3f", d.x_m);
-          std::snprintf(b[2], 32, "%.3f", d.y_m);
-          decisions_csv->row_text({b[0], d.from, d.to, d.reason, b[1], b[2]});
-        }
+        write_new_decisions();
         if (t_s >= next_flush_s) {  // the CSVs keep up with the log's commits (once per simulated second)
           next_flush_s += 1.0;
           readings_csv->flush();
@@ -565,19 +558,7 @@ void register_mission(CLI::App& app, int* exit_code) {
 
     if (log) {
       try {
-        for (const mission::DecisionRecord& d : comp->take_new_decisions()) {
-          char b[3][32];
-          std::snprintf(b[0], 32, "%.2f", d.t_s);
-          std::snprintf(b[1], 32, "%.3f", d.x_m);
-          std::snprintf(b[2], 32, "%.3f", d.y_m);
-          decisions_csv->row_text({b[0], d.from, d.to, d.reason, b[1], b[2]});
-          const mission::Readings& q = d.readings;
-          log->db().insert_mixed(t_decisions,
-                                 {d.t_s, 0, 0, 0, d.x_m, d.y_m, q.methane_ppm, q.co_ppm, q.h2s_ppm, q.oxygen_vol_pct, q.dose_usv_h,
-                                  q.temperature_c, q.tip_margin_rad},
-                                 {nullptr, d.from.c_str(), d.to.c_str(), d.reason.c_str(), nullptr, nullptr, nullptr, nullptr,
-                                  nullptr, nullptr, nullptr, nullptr, nullptr});
-        }
+        write_new_decisions();
         telemetry::CsvWriter hz((fs::path(dir) / "hazards.csv").string(),
                                 {"kind", "x_m", "y_m", "peak", "unit", "uncertainty_m", "true_error_m", "note"});
         for (size_t i = 0; i < comp->hazards().size(); ++i) {

@@ -152,6 +152,24 @@ nav::NavigateParams navigate_params_for(const sim::Scenario& sc, const std::vect
   return p;
 }
 
+bool apply_calibration_arg(const std::string& path, nav::NavigateParams& p, std::string* note, const char* who,
+                           int* exit_code) {
+  *note = "defaults (chi 1.65, gyro bias from standing still)";
+  if (path.empty()) return true;
+  try {
+    const nav::Calibration c = nav::read_calibration(path);
+    nav::apply_calibration(c, p.ekf);
+    p.ekf.variant = nav::EkfVariant::wheels_gyro_slip();
+    p.follower.chi = std::max(1.0, c.chi);
+    *note = path;
+    return true;
+  } catch (const nav::CalibrationError& e) {
+    std::cerr << who << ": --calibration: " << e.what() << "\n";
+    *exit_code = kExitBadInput;
+    return false;
+  }
+}
+
 void register_navigate(CLI::App& app, int* exit_code) {
   auto a = std::make_shared<NavigateArgs>();
   auto* cmd = app.add_subcommand("navigate",
@@ -204,20 +222,8 @@ void register_navigate(CLI::App& app, int* exit_code) {
     }
     nav::NavigateParams np = navigate_params_for(sc, goals);
     np.goal_timeout_s = a->goal_timeout_s;
-    std::string calibration_note = "defaults (chi 1.65, gyro bias from standing still)";
-    if (!a->calibration.empty()) {
-      try {
-        const nav::Calibration c = nav::read_calibration(a->calibration);
-        nav::apply_calibration(c, np.ekf);
-        np.ekf.variant = nav::EkfVariant::wheels_gyro_slip();
-        np.follower.chi = std::max(1.0, c.chi);
-        calibration_note = a->calibration;
-      } catch (const nav::CalibrationError& e) {
-        std::cerr << who << ": --calibration: " << e.what() << "\n";
-        *exit_code = kExitBadInput;
-        return;
-      }
-    }
+    std::string calibration_note;
+    if (!apply_calibration_arg(a->calibration, np, &calibration_note, who, exit_code)) return;
     std::unique_ptr<sim::RobotController> ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
     if (!ctl) return;
 

@@ -38,4 +38,10 @@ nav::GridGeometry navigate_map_geometry(const sim::Scenario& sc, const std::vect
 /// scanner mounting, start pose, gains, and the map above.
 nav::NavigateParams navigate_params_for(const sim::Scenario& sc, const std::vector<nav::NavGoal>& goals);
 
+/// --calibration FILE for navigate and mission: with a path, its χ and gyro bias go into p (EKF with the slip
+/// model, the follower's χ) and *note is the path; without one *note names the defaults. A file that cannot be
+/// read prints "who: --calibration: …", sets *exit_code to kExitBadInput and returns false.
+bool apply_calibration_arg(const std::string& path, nav::NavigateParams& p, std::string* note, const char* who,
+                           int* exit_code);
+
 }  // namespace georover_cli
