@@ -455,7 +455,9 @@ const std::vector<float>& MissionCompanion::travel() const {
   // One wavefront per decision step (every candidate goal of the step reads it).
   if (travel_s_ != now_s_ || travel_.size() != nav_->costmap().data().size()) {
     const nav::Pose2d q = nav_->pose();
-    travel_ = nav::travel_costs(nav_->costmap(), nav::PointXY{q.x_m, q.y_m}, p_.frontier.cost_weight, p_.nav.planner.blocked_cost);
+    // The explorer's weights (the planner's), so that find_frontiers can take these costs as its own.
+    travel_ = nav::travel_costs(nav_->costmap(), nav::PointXY{q.x_m, q.y_m}, explorer_.params().cost_weight,
+                                explorer_.params().blocked_cost);
     travel_s_ = now_s_;
   }
   return travel_;
@@ -909,7 +911,6 @@ void MissionCompanion::act(const Command& c, double t_s) {
       last_frontier_s_ = t_s;
       nav_->refresh_costmap();
       travel_s_ = -1e300;
-  travel_s_ = -1e300;
       const int k = next_sample();
       if (k >= 0) {
         task_sample_ = k;
@@ -918,7 +919,7 @@ void MissionCompanion::act(const Command& c, double t_s) {
         break;
       }
       const nav::Pose2d q = nav_->pose();
-      last_step_ = explorer_.step(nav_->grid(), nav_->costmap(), area_, nav::PointXY{q.x_m, q.y_m});
+      last_step_ = explorer_.step(nav_->grid(), nav_->costmap(), area_, nav::PointXY{q.x_m, q.y_m}, &travel());
       if (last_step_.kind == nav::ExplorationStep::Kind::kComplete && last_step_.unreachable > 0 &&
           nav_->costmap().cost_at(nav::PointXY{q.x_m, q.y_m}) >= p_.nav.planner.blocked_cost) {
         // Every frontier unreachable from a cell the planner will not start from (a slope measured too steep

@@ -14,6 +14,7 @@ namespace nav {
 std::string check(const FrontierParams& p) {
   std::string e = first_out_of_range({{"min_cluster_cells", double(p.min_cluster_cells), 1, 1e6},
                                       {"sensor_range_m", p.sensor_range_m, 1e-3, 100.0},
+                                      {"max_segment_m", p.max_segment_m, 1e-3, 1000.0},
                                       {"distance_weight", p.distance_weight, 0.0, 1e6},
                                       {"switch_margin", p.switch_margin, 0.0, 100.0},
                                       {"switch_margin_m2", p.switch_margin_m2, 0.0, 1e6},
@@ -39,6 +40,67 @@ std::vector<uint8_t> area_mask(const GridGeometry& g, const Polygon& area) {
 
 double distance2(const PointXY& a, const PointXY& b) {
   return (a.x_m - b.x_m) * (a.x_m - b.x_m) + (a.y_m - b.y_m) * (a.y_m - b.y_m);
+}
+
+
+/// Cuts one 8-connected component into pieces: cells are bucketed by a square grid of seg cells, each bucket's
+/// 8-connected parts are pieces, and pieces smaller than min_cells join a touching piece (so the cut makes no
+/// noise-sized clusters of its own). A component that fits one square stays whole.
+std::vector<std::vector<CellXY>> split_component(const std::vector<CellXY>& cells, int seg, int min_cells) {
+  int x0 = cells[0].cx, x1 = x0, y0 = cells[0].cy, y1 = y0;
+  for (const CellXY& c : cells) {
+    x0 = std::min(x0, c.cx), x1 = std::max(x1, c.cx);
+    y0 = std::min(y0, c.cy), y1 = std::max(y1, c.cy);
+  }
+  if (x1 - x0 < seg && y1 - y0 < seg) return {cells};
+  const int w = x1 - x0 + 1, h = y1 - y0 + 1;
+  std::vector<int> piece_of(std::size_t(w) * h, -2);  // -2: not in the component, -1: not yet assigned
+  auto at = [&](int cx, int cy) -> int& { return piece_of[std::size_t(cy - y0) * w + (cx - x0)]; };
+  for (const CellXY& c : cells) at(c.cx, c.cy) = -1;
+  auto bucket = [&](const CellXY& c) { return std::make_pair((c.cx - x0) / seg, (c.cy - y0) / seg); };
+  std::vector<std::vector<CellXY>> pieces;
+  std::vector<CellXY> stack;
+  for (const CellXY& start : cells) {
+    if (at(start.cx, start.cy) != -1) continue;
+    const int id = int(pieces.size());
+    pieces.emplace_back();
+    const auto b = bucket(start);
+    at(start.cx, start.cy) = id;
+    stack.assign(1, start);
+    while (!stack.empty()) {
+      const CellXY c = stack.back();
+      stack.pop_back();
+      pieces[id].push_back(c);
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const CellXY n{c.cx + dx, c.cy + dy};
+          if (n.cx < x0 || n.cx > x1 || n.cy < y0 || n.cy > y1 || at(n.cx, n.cy) != -1 || bucket(n) != b) continue;
+          at(n.cx, n.cy) = id;
+          stack.push_back(n);
+        }
+    }
+  }
+  // Small pieces join the largest piece they touch.
+  for (std::size_t id = 0; id < pieces.size(); ++id) {
+    if (pieces[id].empty() || int(pieces[id].size()) >= min_cells) continue;
+    int best = -1;
+    for (const CellXY& c : pieces[id])
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int nx = c.cx + dx, ny = c.cy + dy;
+          if (nx < x0 || nx > x1 || ny < y0 || ny > y1) continue;
+          const int o = at(nx, ny);
+          if (o >= 0 && o != int(id) && !pieces[o].empty() && (best < 0 || pieces[o].size() > pieces[best].size())) best = o;
+        }
+    if (best < 0) continue;
+    for (const CellXY& c : pieces[id]) at(c.cx, c.cy) = best;
+    pieces[best].insert(pieces[best].end(), pieces[id].begin(), pieces[id].end());
+    pieces[id].clear();
+  }
+  std::vector<std::vector<CellXY>> out;
+  for (std::vector<CellXY>& piece : pieces)
+    if (!piece.empty()) out.push_back(std::move(piece));
+  return out;
 }
 
 }  // namespace
@@ -90,11 +152,16 @@ std::vector<float> travel_costs(const Costmap& costmap, const PointXY& start, do
 }
 
 std::vector<FrontierCluster> find_frontiers(const OccupancyGrid& grid, const Costmap& costmap, const Polygon& area,
-                                            const PointXY& robot, const FrontierParams& p) {
+                                            const PointXY& robot, const FrontierParams& p,
+                                            const std::vector<float>* travel) {
   const GridGeometry& g = grid.geometry();
   if (!(costmap.geometry() == g)) throw std::invalid_argument("find_frontiers: the costmap's geometry differs from the grid's");
   const std::vector<uint8_t> in = area_mask(g, area);
-  const std::vector<float> dist = travel_costs(costmap, robot, p.cost_weight, p.blocked_cost);
+  if (travel && travel->size() != g.cell_count())
+    throw std::invalid_argument("find_frontiers: the travel costs do not cover the grid");
+  std::vector<float> own;
+  if (!travel) own = travel_costs(costmap, robot, p.cost_weight, p.blocked_cost);
+  const std::vector<float>& dist = travel ? *travel : own;
   std::vector<uint8_t> frontier(g.cell_count(), 0);
   static const int kDx4[4] = {1, -1, 0, 0};
   static const int kDy4[4] = {0, 0, 1, -1};
@@ -111,23 +178,66 @@ std::vector<FrontierCluster> find_frontiers(const OccupancyGrid& grid, const Cos
       }
     }
   }
-  // Clusters by 8-connectivity (flood fill).
+  // Clusters by 8-connectivity (flood fill); a component longer than max_segment_m is cut into pieces of at
+  // most that size, so one unreachable stretch of a long frontier (in open ground the frontier is one ring
+  // around everything seen) does not take the rest with it when it is blacklisted.
   std::vector<FrontierCluster> clusters;
   std::vector<uint8_t> seen(g.cell_count(), 0);
-  std::vector<CellXY> stack;
+  std::vector<CellXY> stack, component;
   const int gain_r = int(std::ceil(p.sensor_range_m / g.resolution_m));
   const double cell_area = g.resolution_m * g.resolution_m;
+  const int seg = std::max(1, int(std::round(p.max_segment_m / g.resolution_m)));
+  // One cluster: its goal (the reachable cell nearest its centroid), travel cost, gain and utility.
+  auto make_cluster = [&](std::vector<CellXY> cells) {
+    FrontierCluster cl;
+    cl.cells = std::move(cells);
+    double sx = 0, sy = 0;
+    for (const CellXY& c : cl.cells) {
+      const PointXY pc = g.center(c.cx, c.cy);
+      sx += pc.x_m;
+      sy += pc.y_m;
+    }
+    cl.centroid = PointXY{sx / cl.cells.size(), sy / cl.cells.size()};
+    cl.goal = cl.centroid;
+    cl.travel_cost_m = std::numeric_limits<double>::infinity();
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (const CellXY& c : cl.cells) {
+      const float d = dist[g.index(c.cx, c.cy)];
+      if (!std::isfinite(d)) continue;
+      const PointXY pc = g.center(c.cx, c.cy);
+      const double d2 = distance2(pc, cl.centroid);
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        cl.goal = pc;
+        cl.travel_cost_m = d;
+        cl.reachable = true;
+      }
+    }
+    // Gain: unknown area inside the exploration area within the sensor range of the goal.
+    const CellXY gc = g.cell_at(cl.goal.x_m, cl.goal.y_m);
+    int unknown = 0;
+    for (int dy = -gain_r; dy <= gain_r; ++dy)
+      for (int dx = -gain_r; dx <= gain_r; ++dx) {
+        if (dx * dx + dy * dy > gain_r * gain_r) continue;
+        const int nx = gc.cx + dx, ny = gc.cy + dy;
+        if (g.contains(nx, ny) && in[g.index(nx, ny)] && grid.state(nx, ny) == CellState::kUnknown) ++unknown;
+      }
+    cl.gain_m2 = unknown * cell_area;
+    cl.utility = cl.reachable ? cl.gain_m2 - p.distance_weight * cl.travel_cost_m
+                              : -std::numeric_limits<double>::infinity();
+    return cl;
+  };
   for (int cy = 0; cy < g.height_cells; ++cy) {
     for (int cx = 0; cx < g.width_cells; ++cx) {
       const std::size_t i0 = g.index(cx, cy);
       if (!frontier[i0] || seen[i0]) continue;
-      FrontierCluster cl;
+      component.clear();
       stack.assign(1, CellXY{cx, cy});
       seen[i0] = 1;
       while (!stack.empty()) {
         const CellXY c = stack.back();
         stack.pop_back();
-        cl.cells.push_back(c);
+        component.push_back(c);
         for (int dy = -1; dy <= 1; ++dy)
           for (int dx = -1; dx <= 1; ++dx) {
             const int nx = c.cx + dx, ny = c.cy + dy;
@@ -139,41 +249,8 @@ std::vector<FrontierCluster> find_frontiers(const OccupancyGrid& grid, const Cos
             }
           }
       }
-      double sx = 0, sy = 0;
-      for (const CellXY& c : cl.cells) {
-        const PointXY pc = g.center(c.cx, c.cy);
-        sx += pc.x_m;
-        sy += pc.y_m;
-      }
-      cl.centroid = PointXY{sx / cl.cells.size(), sy / cl.cells.size()};
-      cl.goal = cl.centroid;
-      cl.travel_cost_m = std::numeric_limits<double>::infinity();
-      double best_d2 = std::numeric_limits<double>::infinity();
-      for (const CellXY& c : cl.cells) {
-        const float d = dist[g.index(c.cx, c.cy)];
-        if (!std::isfinite(d)) continue;
-        const PointXY pc = g.center(c.cx, c.cy);
-        const double d2 = distance2(pc, cl.centroid);
-        if (d2 < best_d2) {
-          best_d2 = d2;
-          cl.goal = pc;
-          cl.travel_cost_m = d;
-          cl.reachable = true;
-        }
-      }
-      // Gain: unknown area inside the exploration area within the sensor range of the goal.
-      const CellXY gc = g.cell_at(cl.goal.x_m, cl.goal.y_m);
-      int unknown = 0;
-      for (int dy = -gain_r; dy <= gain_r; ++dy)
-        for (int dx = -gain_r; dx <= gain_r; ++dx) {
-          if (dx * dx + dy * dy > gain_r * gain_r) continue;
-          const int nx = gc.cx + dx, ny = gc.cy + dy;
-          if (g.contains(nx, ny) && in[g.index(nx, ny)] && grid.state(nx, ny) == CellState::kUnknown) ++unknown;
-        }
-      cl.gain_m2 = unknown * cell_area;
-      cl.utility = cl.reachable ? cl.gain_m2 - p.distance_weight * cl.travel_cost_m
-                                : -std::numeric_limits<double>::infinity();
-      clusters.push_back(std::move(cl));
+      for (std::vector<CellXY>& piece : split_component(component, seg, p.min_cluster_cells))
+        clusters.push_back(make_cluster(std::move(piece)));
     }
   }
   return clusters;
@@ -227,8 +304,8 @@ void FrontierExplorer::report_unreachable(const OccupancyGrid& grid, const Point
 }
 
 ExplorationStep FrontierExplorer::step(const OccupancyGrid& grid, const Costmap& costmap, const Polygon& area,
-                                       const PointXY& robot) {
-  std::vector<FrontierCluster> clusters = find_frontiers(grid, costmap, area, robot, params_);
+                                       const PointXY& robot, const std::vector<float>* travel) {
+  std::vector<FrontierCluster> clusters = find_frontiers(grid, costmap, area, robot, params_, travel);
   ExplorationStep out;
   const FrontierCluster* best = nullptr;
   const FrontierCluster* current = nullptr;

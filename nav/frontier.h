@@ -6,7 +6,10 @@
 ///
 /// - A frontier cell is a free cell of the occupancy grid, inside the exploration area, with an unknown
 ///   4-neighbour that is inside the area too. Frontier cells are grouped by 8-connectivity into clusters;
-///   clusters of fewer than min_cluster_cells are noise and are reported, not chosen.
+///   clusters of fewer than min_cluster_cells are noise and are reported, not chosen. A cluster longer than
+///   max_segment_m (in x or y) is cut into pieces of at most that size (squares of a grid; pieces too small
+///   to count join a piece they touch): in open ground the frontier is one ring around all that was seen, and
+///   one goal for the whole ring would blacklist all of it when one stretch cannot be reached.
 /// - Travel cost: one Dijkstra wavefront from the robot over the costmap (8-connected, a step of length l
 ///   into a cell of cost c costs l·(1 + cost_weight·c/252), cells at or above blocked_cost impassable) gives
 ///   the cost of reaching every cell; a cluster is reachable when one of its cells is.
@@ -33,6 +36,7 @@ namespace nav {
 struct FrontierParams {
   int min_cluster_cells = 4;         ///< clusters smaller than this are ignored (cells), ≥ 1
   double sensor_range_m = 1.5;       ///< radius of the information-gain disc (m), > 0
+  double max_segment_m = 2.0;        ///< longest cluster (m) before it is cut, > 0
   double distance_weight = 0.5;      ///< m² of gain one metre of travel is worth (m²/m), ≥ 0
   double switch_margin = 0.25;       ///< relative utility a new goal needs over the current one (-), ≥ 0
   double switch_margin_m2 = 0.5;     ///< and absolute (m²), ≥ 0
@@ -59,9 +63,12 @@ struct FrontierCluster {
 };
 
 /// Frontier cells and their clusters for a grid, an exploration area (empty polygon = the whole grid) and a
-/// robot position, with travel costs over the costmap (same geometry as the grid).
+/// robot position, with travel costs over the costmap (same geometry as the grid). travel: the costs
+/// travel_costs(costmap, robot, params.cost_weight, params.blocked_cost) gives, when the caller has them
+/// already (one wavefront per decision); null: computed here.
 std::vector<FrontierCluster> find_frontiers(const OccupancyGrid& grid, const Costmap& costmap, const Polygon& area,
-                                            const PointXY& robot, const FrontierParams& params);
+                                            const PointXY& robot, const FrontierParams& params,
+                                            const std::vector<float>* travel = nullptr);
 
 /// Costs of reaching every cell from start over the costmap (see the file comment); inf where unreachable.
 /// A robot standing in a cell at or above blocked_cost may leave it through such cells (but not lethal ones)
@@ -90,8 +97,9 @@ class FrontierExplorer {
  public:
   /// Throws std::invalid_argument for invalid params.
   explicit FrontierExplorer(const FrontierParams& params = FrontierParams{});
-  /// Chooses what to do now (see the file comment).
-  ExplorationStep step(const OccupancyGrid& grid, const Costmap& costmap, const Polygon& area, const PointXY& robot);
+  /// Chooses what to do now (see the file comment); travel as for find_frontiers.
+  ExplorationStep step(const OccupancyGrid& grid, const Costmap& costmap, const Polygon& area, const PointXY& robot,
+                       const std::vector<float>* travel = nullptr);
   /// The caller could not reach the current goal (no plan, stuck, timeout): blacklist it.
   void report_unreachable(const OccupancyGrid& grid, const PointXY& goal);
   bool has_goal() const { return has_goal_; }

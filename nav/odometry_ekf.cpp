@@ -251,6 +251,15 @@ bool OdometryEkf::predict(const OdometryInput& in) {
       const double sx = dsx - dpsi * y - rim;
       for (double x : {a, -a}) scrub += 0.25 * std::hypot(sx, dsy + dpsi * x);
     }
+    if (gyro_ok && std::abs(dpsi) > 1e-9) {
+      // A skid turn is a turn: the scrub counts as far as the gyro sees the body turn as the wheels say
+      // (its rate less three standard deviations of its noise, so that the noise of a standing gyro, summed
+      // over minutes, slides nothing). The hill hold's pulses on a slope turn the sides back and forth while
+      // the body stands: no scrub, no slide then.
+      const double bias = bias_index_ >= 0 ? xa(bias_index_) : params_.initial_bias_radps;
+      const double seen_radps = std::max(0.0, std::abs(in.gyro_z_radps - bias) - 3.0 * params_.gyro_noise_radps);
+      scrub *= std::min(1.0, seen_radps * in.dt_s / std::abs(dpsi));
+    }
     if (finite(in.accel_mps2[0]) && finite(in.accel_mps2[1]) && finite(in.accel_mps2[2])) {
       // Gravity alone: the centripetal part of the rover's own acceleration (v·ω across it) taken out of the
       // specific force; what is left of its accelerations along its track averages out in the low-pass.

@@ -85,7 +85,10 @@ struct EkfParams {
   /// with it. The scrub is the mean slip path of the contacts at (±half_axle_base_m, ±track_m/2) in the
   /// ICR kinematics (m per step); the body position gets a random walk in the ground plane with standard
   /// deviation scrub · (slide_noise_per_scrub + slide_noise_per_scrub_per_slope · tan θ), θ the tilt from
-  /// the accelerometer (0 when it is invalid). Straight rolling scrubs nothing.
+  /// the accelerometer (0 when it is invalid). Straight rolling scrubs nothing;
+  /// with the gyro, the scrub is scaled by the fraction of the wheels' yaw increment the gyro sees (its rate less
+  /// 3 gyro_noise_radps; at most 1), so
+  /// that wheels pulsing back and forth under a standing body (the hill hold on a slope) slide nothing.
   double half_axle_base_m = 0.10;               ///< a: front–rear contact offset from the centre (m)
   double slide_noise_per_scrub = 0.0;           ///< (m per m of scrub)
   double slide_noise_per_scrub_per_slope = 6;   ///< (m per m of scrub per unit tan θ)

@@ -144,11 +144,58 @@ TEST(Frontier, BlacklistsAnUnreachableGoalUntilTheMapNearItChanges) {
   EXPECT_EQ(step.kind, nav::ExplorationStep::Kind::kComplete) << step.reason;
 }
 
+TEST(Frontier, ALongFrontierIsCutSoThatOneUnreachableStretchDoesNotEndTheExploration) {
+  // Open ground: a 6 m × 6 m seen square inside unknown ground, its whole border one 8-connected ring.
+  OccupancyGrid m(geometry(10.0));
+  free_rect(m, 2.0, 2.0, 8.0, 8.0);
+  const nav::Costmap cm = costmap_of(m);
+  FrontierParams p;  // max_segment_m 2 m: the 6 m sides are cut
+  const auto clusters = nav::find_frontiers(m, cm, Polygon{}, PointXY{5, 5}, p);
+  ASSERT_GE(clusters.size(), 8u);
+  std::size_t cells = 0;
+  for (const auto& c : clusters) {
+    cells += c.cells.size();
+    EXPECT_GE(int(c.cells.size()), p.min_cluster_cells);  // the cut makes no noise-sized pieces
+    int x0 = 1 << 30, x1 = -x0, y0 = x0, y1 = -x0;
+    for (const CellXY& cell : c.cells) x0 = std::min(x0, cell.cx), x1 = std::max(x1, cell.cx), y0 = std::min(y0, cell.cy), y1 = std::max(y1, cell.cy);
+    EXPECT_LE((x1 - x0) * 0.1, p.max_segment_m + 1e-9);
+    EXPECT_LE((y1 - y0) * 0.1, p.max_segment_m + 1e-9);
+  }
+  EXPECT_EQ(cells, 4u * 60u - 4u);  // every cell of the ring is in one piece
+  // Travel costs given by the caller give the same clusters.
+  const std::vector<float> travel = nav::travel_costs(cm, PointXY{5, 5}, p.cost_weight, p.blocked_cost);
+  const auto again = nav::find_frontiers(m, cm, Polygon{}, PointXY{5, 5}, p, &travel);
+  ASSERT_EQ(again.size(), clusters.size());
+  for (std::size_t i = 0; i < again.size(); ++i) EXPECT_DOUBLE_EQ(again[i].travel_cost_m, clusters[i].travel_cost_m);
+  const std::vector<float> short_travel(7, 0.0f);
+  EXPECT_THROW(nav::find_frontiers(m, cm, Polygon{}, PointXY{5, 5}, p, &short_travel), std::invalid_argument);
+  // One stretch reported unreachable: the explorer goes on with another.
+  FrontierExplorer ex(p);
+  auto step = ex.step(m, cm, Polygon{}, PointXY{5, 5});
+  ASSERT_EQ(step.kind, nav::ExplorationStep::Kind::kGoTo);
+  const PointXY first = step.goal;
+  ex.report_unreachable(m, first);
+  step = ex.step(m, cm, Polygon{}, PointXY{5, 5});
+  ASSERT_EQ(step.kind, nav::ExplorationStep::Kind::kGoTo) << step.reason;
+  EXPECT_GT(std::hypot(step.goal.x_m - first.x_m, step.goal.y_m - first.y_m), 1.0);
+  EXPECT_EQ(step.blacklisted, 1u);
+  // Uncut (max_segment_m larger than the ring), the same report ends the exploration: the defect it fixes.
+  p.max_segment_m = 20.0;
+  FrontierExplorer whole(p);
+  step = whole.step(m, cm, Polygon{}, PointXY{5, 5});
+  ASSERT_EQ(step.kind, nav::ExplorationStep::Kind::kGoTo);
+  whole.report_unreachable(m, step.goal);
+  EXPECT_EQ(whole.step(m, cm, Polygon{}, PointXY{5, 5}).kind, nav::ExplorationStep::Kind::kComplete);
+}
+
 TEST(Frontier, RejectsBadParams) {
   FrontierParams p;
   p.sensor_range_m = NAN;
   EXPECT_THROW(FrontierExplorer{p}, std::invalid_argument);
   EXPECT_NE(nav::check(p).find("sensor_range_m"), std::string::npos);
+  p = FrontierParams{};
+  p.max_segment_m = 0;
+  EXPECT_NE(nav::check(p).find("max_segment_m"), std::string::npos);
   p = FrontierParams{};
   p.min_cluster_cells = 0;
   EXPECT_NE(nav::check(p).find("min_cluster_cells"), std::string::npos);

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "core/kinematics.h"
 #include "sim/ground.h"
@@ -51,6 +52,30 @@ TEST(OdometryEkf, SlipModelBeatsIdealOdometry) {
   EXPECT_LT(e_gyro * 3, e_ideal) << "gyro " << e_gyro << " ideal " << e_ideal;
   EXPECT_LT(e_gyro_slip * 3, e_ideal);
   EXPECT_LT(e_gyro_slip, 0.01 * drive.distance_m) << e_gyro_slip;
+}
+
+// Tests that the hill hold's pulses on a slope do not move the estimate: the sides turn back and forth a few
+// counts (opposite ways, the pattern a skid turn's increments have) while the body stands and the gyro sees no
+// turn. The slide model moves the body only as far as the gyro confirms the turn (found on the hillside
+// mission: 2.5 m of estimated downhill slide in 500 s of HOLD on a 0.35 rad flank, the rover standing).
+TEST(OdometryEkf, HillHoldPulsesOnASlopeDoNotSlideTheEstimate) {
+  OdometryEkf ekf(params_for(EkfVariant::wheels_gyro_slip()), 2.0, 3.0, 0.5);
+  const double count_rad = 2 * M_PI / 180;
+  const double tilt = 0.35, g = 9.80665;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01(0, 1);
+  for (int k = 0; k < 20 * 600; ++k) {
+    OdometryInput in;
+    in.dt_s = 0.05;
+    const double sgn = (k / 3) % 2 ? 1.0 : -1.0;  // three ticks one way, three the other
+    in.wheel_delta_rad = {sgn * 2 * count_rad, -sgn * 2 * count_rad};
+    in.wheel_speed_radps = {in.wheel_delta_rad[0] / in.dt_s, in.wheel_delta_rad[1] / in.dt_s};
+    in.gyro_z_radps = 0.003 * n01(rng);
+    // Nose up the fall line's 0.35 rad, shaking from the pulses.
+    in.accel_mps2 = {g * std::sin(tilt) + 0.1 * n01(rng), 0.1 * n01(rng), g * std::cos(tilt) + 0.1 * n01(rng)};
+    ekf.predict(in);
+  }
+  EXPECT_LT(std::hypot(ekf.x_m() - 2.0, ekf.y_m() - 3.0), 0.05) << ekf.x_m() << ", " << ekf.y_m();
 }
 
 // Tests that a wrong χ (the ideal 1) is worse than the right one in the same filter: the slip model is what
