@@ -703,6 +703,12 @@ void MissionCompanion::advance(double t_s) {
   const double dt = started_ ? std::max(0.0, t_s - now_s_) : 0.0;
   now_s_ = t_s;
   nav_->advance(t_s);
+  // The navigator's plans and events are drained (they would pile up over a long mission); its relocalisations
+  // against the map made at the start go into the decision log.
+  nav_->take_plans();
+  for (const nav::NavEvent& ev : nav_->take_events())
+    if (ev.kind == "relocalised" || ev.kind == "anchor")
+      log_action(ev.t_s, ev.kind == "relocalised" ? "relocalised " + ev.detail : ev.detail);
   check_goal(t_s, dt);
   if (!started_) return;
   if (!mission_started_) {
@@ -785,7 +791,8 @@ void MissionCompanion::decide(double t_s) {
   home_goal_reached_ = false;
   // An anomaly the survey has not located well enough, not yet investigated.
   pending_anomaly_ = -1;
-  if (exec_.state() == State::kExplore) {
+  // A sample point the rover is driving to is taken first: the anomaly waits (it stays pending).
+  if (exec_.state() == State::kExplore && task_ != Task::kSample) {
     for (size_t i = 0; i < hazards_.size() && pending_anomaly_ < 0; ++i) {
       const Hazard& h = hazards_[i];
       if (h.kind == HazardKind::kSeismic || h.kind == HazardKind::kSlope) continue;

@@ -100,6 +100,7 @@ NavigateParams navigate_defaults() {
   p.matcher.estimate_yaw = false;
   p.matcher.normal_radius_m = 0.35;
   p.match_position_only = true;
+  p.anchor.refine.normal_radius_m = 0.35;
   const double r = navigate_blocked_radius_m(p.costmap);
   p.planner.blocked_cost = std::max<uint8_t>(1, inflation_cost(p.costmap, r));
   return p;
@@ -163,6 +164,13 @@ std::string validate(const NavigateParams& p) {
       {"initial_bias_radps", p.initial_bias_radps, -10, 10},
       {"bias_prior_weight_s", p.bias_prior_weight_s, 0, 1e6},
       {"bias_min_standing_s", p.bias_min_standing_s, 0, 1e6},
+      {"anchor_capture_m", p.anchor_capture_m, 1e-3, 100},
+      {"anchor_radius_m", p.anchor_radius_m, 1e-3, 1000},
+      {"anchor_min_travel_m", p.anchor_min_travel_m, 0, 1e6},
+      {"anchor_retry_travel_m", p.anchor_retry_travel_m, 0, 1e6},
+      {"anchor_reset_m", p.anchor_reset_m, 0, 100},
+      {"anchor_sigma_floor_m", p.anchor_sigma_floor_m, 1e-4, 10},
+      {"anchor_yaw_sigma_floor_rad", p.anchor_yaw_sigma_floor_rad, 1e-4, 10},
   });
   if (!e.empty()) return e;
   if (!(p.map.width_cells >= 1 && p.map.height_cells >= 1 && p.map.resolution_m > 0 && std::isfinite(p.map.origin_x_m) &&
@@ -172,6 +180,7 @@ std::string validate(const NavigateParams& p) {
   if (!(e = validate(p.follower)).empty()) return "follower." + e;
   if (!(e = validate(p.safety)).empty()) return "safety." + e;
   if (!(e = validate(p.matcher)).empty()) return "matcher." + e;
+  if (!(e = validate(p.anchor)).empty()) return "anchor." + e;
   try {
     validate(p.occupancy);
     validate(p.beam);
@@ -223,6 +232,7 @@ NavigateCompanion::NavigateCompanion(const NavigateParams& params, const compani
   results_.resize(goals_.size());
   for (size_t i = 0; i < goals_.size(); ++i) results_[i].goal = goals_[i];
   costmap_ = Costmap(params.map, kCostFree);
+  travel_last_ = params.start;
 }
 
 NavigateCompanion::~NavigateCompanion() = default;
@@ -384,6 +394,14 @@ void NavigateCompanion::on_telemetry() {
     }
     if (std::isfinite(in.gyro_z_radps)) in.gyro_z_radps -= bias_radps_;
     ekf_.predict(in);
+    {
+      const Pose2d now = pose();
+      travelled_m_ += std::hypot(now.x_m - travel_last_.x_m, now.y_m - travel_last_.y_m);
+      travel_last_ = now;
+      if (!anchor_taken_ && p_.anchor_relocalisation &&
+          std::hypot(now.x_m - p_.start.x_m, now.y_m - p_.start.y_m) >= p_.anchor_capture_m)
+        capture_anchor();
+    }
     if (std::isfinite(in.gyro_z_radps)) yaw_rate_radps_ = in.gyro_z_radps - ekf_.gyro_bias_radps();
     // Attitude from the specific force (at the rover's low accelerations, gravity): REP 103 roll and pitch.
     if (in.dt_s > 0 && std::isfinite(in.accel_mps2[0]) && std::isfinite(in.accel_mps2[1]) && std::isfinite(in.accel_mps2[2])) {
@@ -477,8 +495,111 @@ void NavigateCompanion::on_scan() {
   if (now_s_ - sweep_start_s_ >= p_.match_window_s && int(sweep_W_.size()) >= p_.match_min_points) try_match();
 }
 
+CellWindow NavigateCompanion::grid_work_window(int& occupied) const {
+  const GridGeometry& g = grid_.geometry();
+  CellWindow w = work_window();
+  w.cx0 = std::max(w.cx0, 0), w.cy0 = std::max(w.cy0, 0);
+  w.cx1 = std::min(w.cx1, g.width_cells - 1), w.cy1 = std::min(w.cy1, g.height_cells - 1);
+  occupied = 0;
+  for (int cy = w.cy0; cy <= w.cy1; ++cy)
+    for (int cx = w.cx0; cx <= w.cx1; ++cx) occupied += grid_.state(cx, cy) == CellState::kOccupied;
+  return w;
+}
+
+void NavigateCompanion::capture_anchor() {
+  anchor_taken_ = true;
+  anchor_travel_m_ = travelled_m_;
+  const GridGeometry& g = grid_.geometry();
+  int occupied = 0;
+  const CellWindow w = grid_work_window(occupied);
+  if (w.cx1 < w.cx0 || w.cy1 < w.cy0 || occupied < p_.match_min_map_cells) {
+    event("anchor", fmt("no relocalisation against the start's map: %.0f occupied cells seen from the start (fewer than %.0f)",
+                        occupied, p_.match_min_map_cells));
+    return;
+  }
+  // A copy of the occupied cells: the grid goes on changing.
+  const int w_cells = w.cx1 - w.cx0 + 1;
+  auto cells = std::make_shared<std::vector<uint8_t>>(size_t(w_cells) * size_t(w.cy1 - w.cy0 + 1), 0);
+  for (int cy = w.cy0; cy <= w.cy1; ++cy)
+    for (int cx = w.cx0; cx <= w.cx1; ++cx)
+      (*cells)[size_t(cy - w.cy0) * w_cells + size_t(cx - w.cx0)] = grid_.state(cx, cy) == CellState::kOccupied;
+  OccupancyGridView view;
+  view.resolution_m = g.resolution_m;
+  view.origin_x_m = g.origin_x_m + w.cx0 * g.resolution_m;
+  view.origin_y_m = g.origin_y_m + w.cy0 * g.resolution_m;
+  view.width = w_cells;
+  view.height = w.cy1 - w.cy0 + 1;
+  view.occupied = [cells, w_cells](int ix, int iy) { return (*cells)[size_t(iy) * w_cells + size_t(ix)] != 0; };
+  anchor_ = std::make_unique<LikelihoodField>(view, 0.5);
+  event("anchor", fmt("the map seen from the start kept for relocalisation: %.0f occupied cells", occupied));
+}
+
+bool NavigateCompanion::try_anchor() {
+  if (!anchor_) return false;
+  const Pose2d prior = pose();
+  if (std::hypot(prior.x_m - p_.start.x_m, prior.y_m - p_.start.y_m) > p_.anchor_radius_m) return false;
+  const double since = travelled_m_ - anchor_travel_m_;
+  if (since < (anchor_fixes_ ? p_.anchor_retry_travel_m : p_.anchor_min_travel_m)) return false;
+  const double c = std::cos(prior.yaw_rad), s = std::sin(prior.yaw_rad);
+  std::vector<Eigen::Vector2d> pts_B;
+  pts_B.reserve(sweep_W_.size());
+  for (const Eigen::Vector2d& w : sweep_W_) {
+    const Eigen::Vector2d d = w - Eigen::Vector2d(prior.x_m, prior.y_m);
+    pts_B.emplace_back(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
+  }
+  ++anchor_tries_;
+  const RelocaliseResult r = relocalise_scan(*anchor_, pts_B, prior, p_.anchor);
+  const ScanMatchResult& m = r.match;
+  if (m.status != ScanMatchStatus::kOk && m.status != ScanMatchStatus::kDegenerate) return false;
+  Pose2d fix = m.pose;
+  Eigen::Vector2d line = Eigen::Vector2d::Zero();
+  if (m.status == ScanMatchStatus::kDegenerate) {
+    // Along a corridor: the translation across the line of rivals (or the weakest direction's ground-plane
+    // part) only; the heading as matched (parallel walls fix it). A projection in (x, y, yaw·r) would move
+    // the heading as well when the weakest direction mixes them.
+    // A weakest direction that turns as much as it moves is no corridor: nothing to take.
+    if (std::abs(m.degenerate_direction.z()) > 0.3) return false;
+    line = m.degenerate_direction.head<2>();
+    if (!(line.norm() > 1e-6)) return false;
+    line.normalize();
+    Eigen::Vector2d d(m.pose.x_m - prior.x_m, m.pose.y_m - prior.y_m);
+    d -= line.dot(d) * line;
+    fix = Pose2d{prior.x_m + d.x(), prior.y_m + d.y(), m.pose.yaw_rad};
+  }
+  Eigen::Matrix3d cov = m.covariance * p_.match_covariance_scale;
+  if (!cov.allFinite() || cov.maxCoeff() > 1e5) cov = Eigen::Matrix3d::Identity();
+  cov(0, 0) += p_.anchor_sigma_floor_m * p_.anchor_sigma_floor_m;
+  cov(1, 1) += p_.anchor_sigma_floor_m * p_.anchor_sigma_floor_m;
+  cov(2, 2) = std::max(cov(2, 2), p_.anchor_yaw_sigma_floor_rad * p_.anchor_yaw_sigma_floor_rad);
+  // Nothing is known along the line: a large variance there.
+  if (line.squaredNorm() > 0) cov.topLeftCorner<2, 2>() += 100.0 * line * line.transpose();
+  const double corr = std::hypot(fix.x_m - prior.x_m, fix.y_m - prior.y_m);
+  bool applied;
+  if (corr < p_.anchor_reset_m) {
+    applied = ekf_.update_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov, INFINITY).accepted;
+  } else {
+    applied = ekf_.reset_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov);
+  }
+  if (!applied) return false;
+  ++anchor_fixes_;
+  anchor_travel_m_ = travelled_m_;
+  // The recent poses (for placing the next scan points) move with the correction.
+  const Pose2d now = pose();
+  const double dyaw = wrap_angle_rad(now.yaw_rad - prior.yaw_rad);
+  const double cd = std::cos(dyaw), sd = std::sin(dyaw);
+  for (StampedPose& h : history_) {
+    const double dx = h.pose.x_m - prior.x_m, dy = h.pose.y_m - prior.y_m;
+    h.pose = Pose2d{now.x_m + cd * dx - sd * dy, now.y_m + sd * dx + cd * dy, h.pose.yaw_rad + dyaw};
+  }
+  travel_last_ = now;
+  event("relocalised", fmt("against the map made at the start: moved %.2f m, turned %.3f rad, score %.2f",
+                           std::hypot(now.x_m - prior.x_m, now.y_m - prior.y_m), dyaw, r.best_score) +
+                           (m.status == ScanMatchStatus::kOk ? "" : " (across a corridor only)"));
+  return true;
+}
+
 void NavigateCompanion::try_match() {
-  if (p_.scan_matching && field_) {
+  if (p_.scan_matching && !try_anchor() && field_) {
     const Pose2d prior = pose();
     const double c = std::cos(prior.yaw_rad), s = std::sin(prior.yaw_rad);
     std::vector<Eigen::Vector2d> pts_B;
@@ -533,12 +654,8 @@ void NavigateCompanion::try_match() {
   sweep_start_s_ = now_s_;
   // The field of the map as it is now, for the next sweep.
   const GridGeometry& g = grid_.geometry();
-  CellWindow w = work_window();
-  w.cx0 = std::max(w.cx0, 0), w.cy0 = std::max(w.cy0, 0);
-  w.cx1 = std::min(w.cx1, g.width_cells - 1), w.cy1 = std::min(w.cy1, g.height_cells - 1);
   int occupied = 0;
-  for (int cy = w.cy0; cy <= w.cy1; ++cy)
-    for (int cx = w.cx0; cx <= w.cx1; ++cx) occupied += grid_.state(cx, cy) == CellState::kOccupied;
+  const CellWindow w = grid_work_window(occupied);
   if (!p_.scan_matching || occupied < p_.match_min_map_cells) {
     field_.reset();
     return;

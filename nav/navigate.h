@@ -142,6 +142,24 @@ struct NavigateParams {
   bool match_position_only = false;
   double match_sigma_floor_m = 0.10;          ///< (m), ≥ 0
   double match_position_gate_chi2 = 13.8;     ///< (-), > 0
+  // Relocalisation against the map made at the start: a loop closure for the pose (the map drawn on the way
+  // stays as it was drawn). The map as it is when the estimate first stands anchor_capture_m from the start
+  // pose is kept — the pose was known while it was drawn. When the estimate is back within anchor_radius_m of
+  // the start, the rover has driven anchor_min_travel_m since then and anchor_retry_travel_m since the last
+  // anchor fix, a sweep is matched against that map over a wide window (relocalise_scan: its rivals reject
+  // an ambiguous fit and make a corridor's fit degenerate along it). An accepted fit corrects the pose: a
+  // Kalman update when the correction is below anchor_reset_m, else the pose is reset to it (the filter's
+  // covariance after a long drive is too confident to take a loop closure). Its covariance is the match's
+  // × match_covariance_scale, with anchor_sigma_floor_m and anchor_yaw_sigma_floor_rad as floors.
+  bool anchor_relocalisation = true;
+  double anchor_capture_m = 0.3;             ///< (m), > 0
+  double anchor_radius_m = 1.5;              ///< (m), > 0
+  double anchor_min_travel_m = 5.0;          ///< (m), ≥ 0
+  double anchor_retry_travel_m = 1.0;        ///< (m), ≥ 0
+  double anchor_reset_m = 0.1;               ///< (m), ≥ 0
+  double anchor_sigma_floor_m = 0.05;        ///< (m), > 0
+  double anchor_yaw_sigma_floor_rad = 0.03;  ///< (rad), > 0
+  RelocaliseParams anchor;
   // Executive.
   double costmap_period_s = 0.5;       ///< costmap rebuild period (s)
   double replan_period_s = 3.0;        ///< periodic replan (s)
@@ -236,6 +254,12 @@ class NavigateCompanion : public companion::Companion {
   int replans() const { return replans_; }
   int matches_accepted() const { return matches_accepted_; }
   int matches_tried() const { return matches_tried_; }
+  /// Relocalisation against the map made at the start (see NavigateParams::anchor_relocalisation): whether
+  /// that map was kept (false also before it is taken or when it has too few walls), sweeps tried against it
+  /// and fixes taken from it.
+  bool anchor_valid() const { return anchor_ != nullptr; }
+  int anchor_tries() const { return anchor_tries_; }
+  int anchor_fixes() const { return anchor_fixes_; }
   /// Matches tried by ScanMatchStatus (kOk, kTooFewPoints, kPoorMatch, kDegenerate).
   const std::array<int, 4>& match_status_counts() const { return match_status_; }
   uint64_t points_mapped() const { return points_mapped_; }
@@ -272,6 +296,12 @@ class NavigateCompanion : public companion::Companion {
   void on_scan();
   bool pose_at(double t_s, Pose2d& out) const;
   void try_match();
+  /// Relocalises the current sweep against the start's map when the conditions hold; true when it corrected
+  /// the pose (the sweep is not matched against the rover's own map then).
+  bool try_anchor();
+  void capture_anchor();
+  /// The work window clipped to the grid, and the occupied cells in it.
+  CellWindow grid_work_window(int& occupied) const;
   void rebuild_costmap();
   void grow_seen(double x_m, double y_m, double radius_m);
   CellWindow work_window() const;
@@ -355,6 +385,12 @@ class NavigateCompanion : public companion::Companion {
   std::vector<NavEvent> events_;
   int replans_ = 0;
   int matches_accepted_ = 0, matches_tried_ = 0;
+  // Relocalisation against the map made at the start.
+  std::unique_ptr<LikelihoodField> anchor_;
+  bool anchor_taken_ = false;
+  double travelled_m_ = 0, anchor_travel_m_ = 0;
+  Pose2d travel_last_;
+  int anchor_tries_ = 0, anchor_fixes_ = 0;
   std::array<int, 4> match_status_{};
   uint64_t points_mapped_ = 0, points_dropped_ = 0;
   int safety_stops_ = 0;

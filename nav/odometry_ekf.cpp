@@ -251,14 +251,13 @@ bool OdometryEkf::predict(const OdometryInput& in) {
       const double sx = dsx - dpsi * y - rim;
       for (double x : {a, -a}) scrub += 0.25 * std::hypot(sx, dsy + dpsi * x);
     }
-    if (gyro_ok && std::abs(dpsi) > 1e-9) {
-      // A skid turn is a turn: the scrub counts as far as the gyro sees the body turn as the wheels say
-      // (its rate less three standard deviations of its noise, so that the noise of a standing gyro, summed
-      // over minutes, slides nothing). The hill hold's pulses on a slope turn the sides back and forth while
-      // the body stands: no scrub, no slide then.
+    // The mean slide needs a skid turn, and a skid turn is a turn: none while the gyro sees the body turn
+    // slower than three standard deviations of its noise. The hill hold's pulses on a slope turn the sides
+    // back and forth while the body stands: no mean slide then (the noise below keeps the scrub).
+    double turn_seen = 1.0;
+    if (gyro_ok) {
       const double bias = bias_index_ >= 0 ? xa(bias_index_) : params_.initial_bias_radps;
-      const double seen_radps = std::max(0.0, std::abs(in.gyro_z_radps - bias) - 3.0 * params_.gyro_noise_radps);
-      scrub *= std::min(1.0, seen_radps * in.dt_s / std::abs(dpsi));
+      if (std::abs(in.gyro_z_radps - bias) < 3.0 * params_.gyro_noise_radps) turn_seen = 0.0;
     }
     if (finite(in.accel_mps2[0]) && finite(in.accel_mps2[1]) && finite(in.accel_mps2[2])) {
       // Gravity alone: the centripetal part of the rover's own acceleration (v·ω across it) taken out of the
@@ -276,7 +275,7 @@ bool OdometryEkf::predict(const OdometryInput& in) {
       const double kenv = params_.slide_per_scrub_per_slope;
       if (fh > 1e-6 && kenv > 0) {
         // The specific force's ground-plane part points uphill (body frame); the slide goes the other way.
-        const double k = kenv * tan_tilt * scrub / fh;
+        const double k = kenv * tan_tilt * scrub * turn_seen / fh;
         const double aenv = params_.slide_turn_angle_rad;
         const double turn = dpsi > 0 ? -aenv : (dpsi < 0 ? aenv : 0.0);
         const double ct = std::cos(turn), st = std::sin(turn);
@@ -355,6 +354,20 @@ PoseUpdateResult OdometryEkf::update_pose(double x_m, double y_m, double yaw_rad
   symmetrise();
   res.accepted = true;
   return res;
+}
+
+bool OdometryEkf::reset_pose(double x_m, double y_m, double yaw_rad, const Eigen::Matrix3d& cov) {
+  if (!(finite(x_m) && finite(y_m) && finite(yaw_rad)) || !cov.allFinite()) return false;
+  const Eigen::Matrix3d c = 0.5 * (cov + cov.transpose());
+  Eigen::LLT<Eigen::Matrix3d> llt(c);
+  if (llt.info() != Eigen::Success) return false;
+  x_(0) = x_m;
+  x_(1) = y_m;
+  x_(2) += wrap(yaw_rad - x_(2));
+  P_.topRows<3>().setZero();
+  P_.leftCols<3>().setZero();
+  P_.topLeftCorner<3, 3>() = c;
+  return true;
 }
 
 PoseUpdateResult OdometryEkf::update_position(double x_m, double y_m, const Eigen::Matrix2d& cov, double gate_chi2) {

@@ -85,15 +85,14 @@ struct EkfParams {
   /// with it. The scrub is the mean slip path of the contacts at (±half_axle_base_m, ±track_m/2) in the
   /// ICR kinematics (m per step); the body position gets a random walk in the ground plane with standard
   /// deviation scrub · (slide_noise_per_scrub + slide_noise_per_scrub_per_slope · tan θ), θ the tilt from
-  /// the accelerometer (0 when it is invalid). Straight rolling scrubs nothing;
-  /// with the gyro, the scrub is scaled by the fraction of the wheels' yaw increment the gyro sees (its rate less
-  /// 3 gyro_noise_radps; at most 1), so
-  /// that wheels pulsing back and forth under a standing body (the hill hold on a slope) slide nothing.
+  /// the accelerometer (0 when it is invalid). Straight rolling scrubs nothing.
   double half_axle_base_m = 0.10;               ///< a: front–rear contact offset from the centre (m)
   double slide_noise_per_scrub = 0.0;           ///< (m per m of scrub)
   double slide_noise_per_scrub_per_slope = 6;   ///< (m per m of scrub per unit tan θ)
   /// The mean of that slide: the body moves downhill (the direction of gravity in the ground plane, from the
-  /// accelerometer) by slide_per_scrub_per_slope · tan θ · scrub per step (m per m of scrub per unit tan θ).
+  /// accelerometer) by slide_per_scrub_per_slope · tan θ · scrub per step (m per m of scrub per unit tan θ);
+  /// with the gyro, none while it sees the body turn slower than 3 gyro_noise_radps, so that wheels pulsing
+  /// back and forth under a standing body (the hill hold on a slope) slide it nowhere.
   double slide_per_scrub_per_slope = 6;
   /// ... turned from downhill against the direction of the turn by this angle (rad): a skid turn to the
   /// left slides down and to the right of the fall line, and the other way.
@@ -156,6 +155,12 @@ class OdometryEkf {
   /// Joseph form for that gain), so a fix whose errors are not the filter's model of them cannot turn the
   /// heading through the position–heading correlation. Gate and rejection as update_pose (2 dof).
   PoseUpdateResult update_position(double x_m, double y_m, const Eigen::Matrix2d& covariance, double gate_chi2);
+
+  /// Loop closure: the pose becomes (x, y, yaw) with this covariance and its correlations with the other
+  /// states are dropped (after a jump the filter's own covariance, too confident to explain it, says
+  /// nothing). The heading keeps accumulating: it moves by the wrapped difference. False (state unchanged)
+  /// for non-finite values or a covariance that is not positive definite.
+  bool reset_pose(double x_m, double y_m, double yaw_rad, const Eigen::Matrix3d& covariance);
 
   double x_m() const { return x_(0); }
   double y_m() const { return x_(1); }

@@ -391,4 +391,115 @@ ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen
   return res;
 }
 
+std::string validate(const RelocaliseParams& p) {
+  std::string e = first_out_of_range({{"search_xy_m", p.search_xy_m, 1e-3, 10},
+                                      {"search_yaw_rad", p.search_yaw_rad, 0, M_PI},
+                                      {"step_xy_m", p.step_xy_m, 1e-3, p.search_xy_m},
+                                      {"step_yaw_rad", p.step_yaw_rad, 1e-4, M_PI},
+                                      {"sigma_m", p.sigma_m, 1e-4, 10},
+                                      {"rival_ratio", p.rival_ratio, 1e-3, 0.999},
+                                      {"rival_distance_m", p.rival_distance_m, 1e-3, 100},
+                                      {"line_spread_m", p.line_spread_m, 1e-4, 100},
+                                      {"min_score", p.min_score, 0, 1}});
+  if (!e.empty()) return e;
+  e = validate(p.refine);
+  return e.empty() ? e : "refine." + e;
+}
+
+RelocaliseResult relocalise_scan(const LikelihoodField& field, const std::vector<Eigen::Vector2d>& points_B,
+                                 const Pose2d& prior, const RelocaliseParams& p) {
+  const std::string err = validate(p);
+  if (!err.empty()) throw std::invalid_argument(err);
+  RelocaliseResult out;
+  out.match.pose = prior;
+  std::vector<Eigen::Vector2d> pts;
+  pts.reserve(points_B.size());
+  for (const auto& q : points_B)
+    if (q.allFinite()) pts.push_back(q);
+  out.match.points = int(pts.size());
+  if (out.match.points < p.refine.min_points ||
+      !(std::isfinite(prior.x_m) && std::isfinite(prior.y_m) && std::isfinite(prior.yaw_rad)))
+    return out;
+  const size_t n = pts.size();
+  const int nxy = int(std::floor(p.search_xy_m / p.step_xy_m + 1e-9));
+  const int nyaw = int(std::floor(p.search_yaw_rad / p.step_yaw_rad + 1e-9));
+  const int side = 2 * nxy + 1;
+  const double sc2 = 2 * p.sigma_m * p.sigma_m;
+  // Best score over the headings at each translation (rivals are told apart by where, not how turned).
+  std::vector<double> best_at(size_t(side) * side, -1.0);
+  std::vector<Eigen::Vector2d> rot(n);
+  double best = -1;
+  Pose2d best_pose = prior;
+  int best_bx = 0, best_by = 0, best_a = 0;
+  for (int a = -nyaw; a <= nyaw; ++a) {
+    const double yaw = prior.yaw_rad + a * p.step_yaw_rad;
+    const double c = std::cos(yaw), s = std::sin(yaw);
+    for (size_t i = 0; i < n; ++i)
+      rot[i] = Eigen::Vector2d(prior.x_m + c * pts[i].x() - s * pts[i].y(), prior.y_m + s * pts[i].x() + c * pts[i].y());
+    for (int bx = -nxy; bx <= nxy; ++bx)
+      for (int by = -nxy; by <= nxy; ++by) {
+        const double dx = bx * p.step_xy_m, dy = by * p.step_xy_m;
+        double score = 0;
+        for (size_t i = 0; i < n; ++i) {
+          const double d = field.distance_nearest_m(rot[i].x() + dx, rot[i].y() + dy);
+          score += 1.0 / (1.0 + d * d / sc2);
+        }
+        score /= double(n);
+        double& cell = best_at[size_t(by + nxy) * side + size_t(bx + nxy)];
+        cell = std::max(cell, score);
+        // Ties go to the smaller correction.
+        if (score > best + 1e-12 || (std::abs(score - best) <= 1e-12 && std::abs(bx) + std::abs(by) + std::abs(a) <
+                                                                           std::abs(best_bx) + std::abs(best_by) + std::abs(best_a))) {
+          best = score;
+          best_pose = Pose2d{prior.x_m + dx, prior.y_m + dy, yaw};
+          best_bx = bx, best_by = by, best_a = a;
+        }
+      }
+  }
+  out.best_score = best;
+  // Rivals: translations far from the best that fit nearly as well.
+  std::vector<Eigen::Vector2d> offsets;
+  for (int by = -nxy; by <= nxy; ++by)
+    for (int bx = -nxy; bx <= nxy; ++bx) {
+      const double sc = best_at[size_t(by + nxy) * side + size_t(bx + nxy)];
+      const Eigen::Vector2d o((bx - best_bx) * p.step_xy_m, (by - best_by) * p.step_xy_m);
+      if (o.norm() <= p.rival_distance_m || sc < p.rival_ratio * best) continue;
+      offsets.push_back(o);
+      out.rival_score = std::max(out.rival_score, sc);
+    }
+  out.rivals = int(offsets.size());
+  Eigen::Vector2d line = Eigen::Vector2d::Zero();
+  if (!offsets.empty()) {
+    // Spread of the rivals' offsets about the best (not their mean: a line must pass through the best).
+    Eigen::Matrix2d m = Eigen::Matrix2d::Zero();
+    for (const Eigen::Vector2d& o : offsets) m += o * o.transpose();
+    m /= double(offsets.size());
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(m);
+    // A line needs points along it: one or two rivals are other places the sweep fits, not a corridor.
+    if (offsets.size() >= 3 && std::sqrt(std::max(0.0, es.eigenvalues()(0))) <= p.line_spread_m) line = es.eigenvectors().col(1);
+    else out.ambiguous = true;
+  }
+  // The best on the window's edge: the optimum may lie beyond it.
+  const bool on_edge = std::abs(best_bx) == nxy || std::abs(best_by) == nxy || (nyaw > 0 && std::abs(best_a) == nyaw);
+  if (out.ambiguous || on_edge || best < p.min_score) {
+    out.match.status = ScanMatchStatus::kPoorMatch;
+    out.match.pose = best_pose;
+    return out;
+  }
+  ScanMatchParams r = p.refine;
+  r.search_xy_m = p.step_xy_m;
+  r.search_step_xy_m = std::min(r.search_step_xy_m, p.step_xy_m);
+  r.search_yaw_rad = p.step_yaw_rad;
+  r.search_step_yaw_rad = std::min(r.search_step_yaw_rad, p.step_yaw_rad);
+  r.max_correction_m = 1.5 * p.step_xy_m;
+  r.max_correction_rad = 1.5 * p.step_yaw_rad;
+  // match_scan takes body-frame points and a prior to place them: the best candidate is that prior.
+  out.match = match_scan(field, pts, best_pose, r);
+  if (line.squaredNorm() > 0 && out.match.status == ScanMatchStatus::kOk) {
+    out.match.status = ScanMatchStatus::kDegenerate;
+    out.match.degenerate_direction = Eigen::Vector3d(line.x(), line.y(), 0).normalized();
+  }
+  return out;
+}
+
 }  // namespace nav

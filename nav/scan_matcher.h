@@ -122,4 +122,47 @@ struct ScanMatchResult {
 ScanMatchResult match_scan(const LikelihoodField& field, const std::vector<Eigen::Vector2d>& points_B,
                            const Pose2d& prior, const ScanMatchParams& params = ScanMatchParams{});
 
+/// Tunables of relocalise_scan(): a wide correlative search (a loop closure against a map made earlier, when
+/// the prior may be off by more than match_scan's window), then match_scan's refinement from its best cell.
+struct RelocaliseParams {
+  double search_xy_m = 1.5;      ///< window half-width in x and y around the prior (m), (0, 10]
+  double search_yaw_rad = 0.2;   ///< window half-width in yaw (rad), [0, π]
+  double step_xy_m = 0.1;        ///< its translation step (m), (0, search_xy_m]
+  double step_yaw_rad = 0.04;    ///< its rotation step (rad), > 0
+  double sigma_m = 0.05;         ///< a point scores 1/(1 + d²/2σ²) at distance d from the map's walls (m), > 0
+  /// A candidate farther than rival_distance_m from the best that scores at least rival_ratio of it is a
+  /// rival: the sweep fits the map there nearly as well. Rivals spread along one line through the best
+  /// (their offsets' spread across it below line_spread_m) make the match degenerate along that line (a
+  /// corridor; at least three rivals); rivals spread otherwise, or fewer than three, make it ambiguous
+  /// (rejected). A best candidate on the window's edge is rejected too (the optimum may lie beyond).
+  double rival_ratio = 0.9;      ///< (-), (0, 1)
+  double rival_distance_m = 0.3; ///< (m), > 0
+  double line_spread_m = 0.1;    ///< (m), > 0
+  /// The best candidate's mean score must reach this (-), [0, 1].
+  double min_score = 0.35;
+  /// The refinement from the best candidate (its correlative window is set to one step around it, its
+  /// largest correction to 1.5 steps).
+  ScanMatchParams refine;
+};
+
+/// Empty when p is valid, else "field: must be … (got …)".
+std::string validate(const RelocaliseParams& p);
+
+/// The result of relocalise_scan().
+struct RelocaliseResult {
+  /// The refined match from the best candidate: pose, covariance, status. kPoorMatch also when the search is
+  /// ambiguous or its best scores below min_score; kDegenerate (with degenerate_direction along the line)
+  /// when the rivals lie along a line.
+  ScanMatchResult match;
+  double best_score = 0;   ///< mean score of the best candidate (-)
+  double rival_score = 0;  ///< of the best rival, 0 without one (-)
+  int rivals = 0;          ///< candidates that are rivals
+  bool ambiguous = false;  ///< rivals not along one line
+};
+
+/// Matches sweep points given in the body frame of `prior` against the field over the wide window.
+/// Throws std::invalid_argument for invalid params.
+RelocaliseResult relocalise_scan(const LikelihoodField& field, const std::vector<Eigen::Vector2d>& points_B,
+                                 const Pose2d& prior, const RelocaliseParams& params = RelocaliseParams{});
+
 }  // namespace nav

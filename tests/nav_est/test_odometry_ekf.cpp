@@ -78,6 +78,30 @@ TEST(OdometryEkf, HillHoldPulsesOnASlopeDoNotSlideTheEstimate) {
   EXPECT_LT(std::hypot(ekf.x_m() - 2.0, ekf.y_m() - 3.0), 0.05) << ekf.x_m() << ", " << ekf.y_m();
 }
 
+// Tests that reset_pose puts the pose where the loop closure says with its covariance, drops the pose's
+// correlations with the other states, keeps the heading accumulating, and refuses bad input unchanged.
+TEST(OdometryEkf, ResetPoseForALoopClosure) {
+  OdometryEkf ekf(params_for(EkfVariant::wheels_gyro_slip_online()), 0, 0, 6.2);
+  const auto drive = nav_test::make_drive(nav_test::mixed_course(), DriveConfig{});
+  for (size_t k = 0; k < 400 && k < drive.inputs.size(); ++k) ekf.predict(drive.inputs[k]);
+  const double yaw0 = ekf.yaw_rad();
+  const Eigen::Matrix3d cov = Eigen::Vector3d(0.01, 0.02, 0.001).asDiagonal();
+  ASSERT_TRUE(ekf.reset_pose(1.5, -2.0, yaw0 + 0.1 - 2 * M_PI, cov));
+  EXPECT_DOUBLE_EQ(ekf.x_m(), 1.5);
+  EXPECT_DOUBLE_EQ(ekf.y_m(), -2.0);
+  EXPECT_NEAR(ekf.yaw_rad(), yaw0 + 0.1, 1e-12);  // by the wrapped difference
+  EXPECT_TRUE(ekf.pose_covariance().isApprox(cov));
+  EXPECT_EQ(ekf.covariance().block(0, 3, 3, ekf.state_size() - 3).norm(), 0.0);
+  Eigen::Matrix3d bad = cov;
+  bad(0, 0) = -1;
+  EXPECT_FALSE(ekf.reset_pose(0, 0, 0, bad));
+  EXPECT_FALSE(ekf.reset_pose(NAN, 0, 0, cov));
+  EXPECT_DOUBLE_EQ(ekf.x_m(), 1.5);
+  // The filter goes on from there.
+  for (size_t k = 400; k < 600 && k < drive.inputs.size(); ++k) ekf.predict(drive.inputs[k]);
+  EXPECT_TRUE(std::isfinite(ekf.x_m()) && ekf.covariance().allFinite());
+}
+
 // Tests that a wrong χ (the ideal 1) is worse than the right one in the same filter: the slip model is what
 // brings the improvement, not the code path.
 TEST(OdometryEkf, WrongChiInTheSlipModelIsWorse) {

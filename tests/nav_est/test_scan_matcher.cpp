@@ -183,6 +183,74 @@ TEST(ScanMatcher, DISABLED_DoesNotDragASweepTowardsTheEndOfAMappedWall) {
 
 // Tests that points that do not belong to the map (a different place) are rejected as a poor match, and
 // that a sweep with too few points is refused.
+// Tests that relocalise_scan finds the pose 1.2 m and 0.15 rad from the prior in the room — five times
+// match_scan's window, where match_scan refuses — to 3 cm, with no rival.
+TEST(Relocalise, FindsAPoseFarBeyondTheMatchersWindow) {
+  const auto walls = room();
+  const LikelihoodField field(grid_of(walls, -0.5, -0.5, 4.0, 3.5), 0.5);
+  for (const Pose2d truth : {Pose2d{1.5, 1.2, 0.3}, Pose2d{2.0, 0.8, -2.0}, Pose2d{1.0, 2.5, 1.2}}) {
+    const auto pts = sweep(walls, truth, 2.0, 4.0, 0.01, 5);
+    const Pose2d prior{truth.x_m - 0.9, truth.y_m + 0.8, truth.yaw_rad - 0.15};
+    EXPECT_NE(nav::match_scan(field, pts, prior).status, ScanMatchStatus::kOk);
+    const auto r = nav::relocalise_scan(field, pts, prior);
+    EXPECT_EQ(r.match.status, ScanMatchStatus::kOk) << nav::to_string(r.match.status) << " rivals " << r.rivals;
+    EXPECT_NEAR(r.match.pose.x_m, truth.x_m, 0.03);
+    EXPECT_NEAR(r.match.pose.y_m, truth.y_m, 0.03);
+    EXPECT_NEAR(r.match.pose.yaw_rad, truth.yaw_rad, 0.02);
+    EXPECT_FALSE(r.ambiguous);
+    EXPECT_GT(r.best_score, 0.8);
+  }
+}
+
+// Tests that a sweep that fits two places equally (a square room: the sweep from its centre fits every
+// quarter turn, and a sweep near one wall of two identical bays fits both bays) is refused as ambiguous, and
+// that a long corridor gives a fit degenerate along its axis that still says where across it the rover is.
+TEST(Relocalise, RefusesAmbiguousFitsAndKeepsOnlyTheAcrossPartOfACorridor) {
+  // Two identical 1.2 m bays side by side, 1.5 m apart, seen from inside one: the other bay is a rival.
+  std::vector<Segment> bays;
+  for (double x0 : {0.0, 1.5})
+    for (const Segment& s : std::vector<Segment>{{x0, 0, x0 + 1.2, 0}, {x0 + 1.2, 0, x0 + 1.2, 1.2}, {x0, 1.2, x0 + 1.2, 1.2}, {x0, 0, x0, 1.2}})
+      bays.push_back(s);
+  const LikelihoodField fb(grid_of(bays, -0.5, -0.5, 3.5, 2.0), 0.5);
+  const Pose2d truth{0.6, 0.6, 0.0};
+  const auto pts = sweep(bays, truth, 0.9, 4.0, 0.005, 3);
+  ASSERT_GT(pts.size(), 60u);
+  const auto r = nav::relocalise_scan(fb, pts, Pose2d{1.35, 0.6, 0.0});  // midway: both bays in the window
+  EXPECT_EQ(r.match.status, ScanMatchStatus::kPoorMatch);
+  EXPECT_TRUE(r.ambiguous);
+  EXPECT_GE(r.rivals, 1);
+  // The corridor: its walls 1.2 m apart, their ends beyond the range.
+  const std::vector<Segment> walls = {{-20, -0.6, 20, -0.6}, {-20, 0.6, 20, 0.6}};
+  const LikelihoodField fc(grid_of(walls, -21, -2.5, 21, 2.5), 0.5);
+  const Pose2d t2{0.3, 0.05, 0.02};
+  const auto pc = sweep(walls, t2, 2.0, 4.0, 0.01, 9);
+  const auto rc = nav::relocalise_scan(fc, pc, Pose2d{t2.x_m + 0.8, t2.y_m - 0.4, t2.yaw_rad + 0.1});
+  EXPECT_EQ(rc.match.status, ScanMatchStatus::kDegenerate) << nav::to_string(rc.match.status);
+  EXPECT_GT(std::abs(rc.match.degenerate_direction.x()), 0.95) << rc.match.degenerate_direction.transpose();
+  EXPECT_NEAR(rc.match.pose.y_m, t2.y_m, 0.03);
+  EXPECT_NEAR(rc.match.pose.yaw_rad, t2.yaw_rad, 0.03);
+  EXPECT_GE(rc.rivals, 3);
+  EXPECT_FALSE(rc.ambiguous);
+}
+
+// Tests that a bad RelocaliseParams value is refused with its name, and too few points give kTooFewPoints.
+TEST(Relocalise, RejectsBadParamsAndTooFewPoints) {
+  const auto walls = room();
+  const LikelihoodField field(grid_of(walls, -0.5, -0.5, 4.0, 3.5), 0.5);
+  nav::RelocaliseParams p;
+  p.step_xy_m = NAN;
+  EXPECT_NE(nav::validate(p).find("step_xy_m"), std::string::npos);
+  EXPECT_THROW(nav::relocalise_scan(field, {}, Pose2d{}, p), std::invalid_argument);
+  p = nav::RelocaliseParams{};
+  p.rival_ratio = 1.0;
+  EXPECT_NE(nav::validate(p).find("rival_ratio"), std::string::npos);
+  p = nav::RelocaliseParams{};
+  p.refine.min_points = 0;
+  EXPECT_NE(nav::validate(p).find("refine."), std::string::npos);
+  const std::vector<Eigen::Vector2d> few = {{1, 0}, {0, 1}};
+  EXPECT_EQ(nav::relocalise_scan(field, few, Pose2d{1, 1, 0}).match.status, ScanMatchStatus::kTooFewPoints);
+}
+
 TEST(ScanMatcher, RejectsBadMatches) {
   const auto walls = room();
   const LikelihoodField field(grid_of(walls, -0.5, -0.5, 4.0, 3.5), 1.0);
