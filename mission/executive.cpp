@@ -177,8 +177,9 @@ Command Executive::step(const Inputs& in) {
   const bool out_bound = state_ == State::kExplore || state_ == State::kInvestigate || state_ == State::kSample;
   if (out_bound) {
     std::ostringstream r;
-    if (!alarm.empty()) {
-      r << alarm << ": keep-out zone here, return home";
+    const bool withdraw = p_.thresholds.withdraw_on_methane_alarm && in.readings.methane_ppm >= p_.thresholds.methane_alarm_ppm;
+    if (withdraw) {
+      r << alarm << ": explosive atmosphere, withdraw home";
     } else if (in.t_s - start_t_s_ >= p_.time_budget_s) {
       r << "time budget " << p_.time_budget_s << " s spent";
     } else if (in.energy_used_wh >= p_.energy_budget_wh) {

@@ -14,9 +14,9 @@
 ///   any state ──tipped over / link lost for link_lost_abort_s / too many failed goals──▶ ABORT
 ///
 /// RETURN is entered when exploration is complete, the time or energy budget is spent, the battery is low,
-/// faults repeat (fault_limit within fault_window_s), or a hazard reading reaches its alarm level at the robot
-/// (it retreats home rather than going deeper). Alarm-level places also become keep-out zones (the caller adds
-/// them to the costmap). A low tip-over margin asks the caller to back off and mark the slope (back_off).
+/// faults repeat (fault_limit within fault_window_s), or methane reaches its alarm level at the robot (it
+/// withdraws from an explosive atmosphere). Every alarm-level place becomes a keep-out zone (the caller adds
+/// it to the costmap ahead of the rover): the rover never drives deeper into it and explores on around it. A low tip-over margin asks the caller to back off and mark the slope (back_off).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,7 +27,9 @@ enum class State : uint8_t { kIdle, kExplore, kInvestigate, kSample, kReturn, kH
 const char* to_string(State s);
 
 /// Warning and alarm levels (documented defaults: docs/mission.md). A reading at or above `alarm` — or, for
-/// oxygen, outside the alarm band — makes the place a keep-out zone and sends the rover home.
+/// oxygen, outside the alarm band — makes the place a keep-out zone (the rover explores on around it); methane
+/// at its alarm level also sends the rover home when withdraw_on_methane_alarm (an explosive atmosphere: the
+/// rover's electronics are not intrinsically safe, and mining practice withdraws powered equipment there).
 struct Thresholds {
   double methane_warn_ppm = 10000.0;   ///< 1.0 % vol = 20 % LEL (ppm)
   double methane_alarm_ppm = 15000.0;  ///< 1.5 % vol (ppm)
@@ -42,6 +44,7 @@ struct Thresholds {
   double dose_keep_out_usv_h = 100.0;  ///< the IAEA's responder cordon (µSv/h)
   double temperature_warn_c = 40.0;    ///< a hot spot worth investigating (°C)
   double tip_margin_low_rad = 0.35;    ///< back off below this worst-heading margin (rad)
+  bool withdraw_on_methane_alarm = true;  ///< methane at its alarm level: return home (see above)
 };
 
 /// Budgets and timing.
@@ -121,7 +124,7 @@ struct Command {
   State state = State::kIdle;
   bool move = false;          ///< false: stand still (HOLD, SAMPLE, DONE, ABORT, IDLE)
   bool back_off = false;      ///< the tip-over margin is low: back off and mark the slope
-  bool keep_out_here = false; ///< an alarm level at the robot: add a keep-out zone around here
+  bool keep_out_here = false; ///< an alarm level at the robot: add a keep-out zone ahead of it
   bool lower_probe = false;   ///< SAMPLE: run the probe
 };
 

@@ -654,7 +654,6 @@ void MissionCompanion::go_home(double t_s, const std::string& why) {
   const nav::Costmap& c = nav_->costmap();
   if (c.cost_at(home_) >= p_.nav.planner.blocked_cost) {
     const nav::GridGeometry& g = c.geometry();
-    const nav::Pose2d q = nav_->pose();
     const std::vector<float>& cost = travel();
     double best = INFINITY;
     const int r = int(std::ceil(p_.home_search_m / g.resolution_m));

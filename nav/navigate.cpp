@@ -101,6 +101,9 @@ NavigateParams navigate_defaults() {
   p.matcher.normal_radius_m = 0.35;
   p.match_position_only = true;
   p.anchor.refine.normal_radius_m = 0.35;
+  // The drift to take back can be metres (3 m after 780 s on an unseen T junction, where the map then shut the
+  // rover off from a home it stood next to): the window reaches beyond the radius within which it is tried.
+  p.anchor.search_xy_m = 4.0;
   const double r = navigate_blocked_radius_m(p.costmap);
   p.planner.blocked_cost = std::max<uint8_t>(1, inflation_cost(p.costmap, r));
   return p;
@@ -171,6 +174,9 @@ std::string validate(const NavigateParams& p) {
       {"anchor_reset_m", p.anchor_reset_m, 0, 100},
       {"anchor_sigma_floor_m", p.anchor_sigma_floor_m, 1e-4, 10},
       {"anchor_yaw_sigma_floor_rad", p.anchor_yaw_sigma_floor_rad, 1e-4, 10},
+      {"anchor_drift_floor_m", p.anchor_drift_floor_m, 1e-3, 100},
+      {"anchor_drift_per_m", p.anchor_drift_per_m, 0, 10},
+      {"anchor_corridor_max_m", p.anchor_corridor_max_m, 0, 100},
   });
   if (!e.empty()) return e;
   if (!(p.map.width_cells >= 1 && p.map.height_cells >= 1 && p.map.resolution_m > 0 && std::isfinite(p.map.origin_x_m) &&
@@ -548,22 +554,25 @@ bool NavigateCompanion::try_anchor() {
     pts_B.emplace_back(c * d.x() + s * d.y(), -s * d.x() + c * d.y());
   }
   ++anchor_tries_;
-  const RelocaliseResult r = relocalise_scan(*anchor_, pts_B, prior, p_.anchor);
+  RelocaliseParams rp = p_.anchor;
+  rp.search_xy_m = std::clamp(p_.anchor_drift_floor_m + p_.anchor_drift_per_m * since, rp.step_xy_m, p_.anchor.search_xy_m);
+  const RelocaliseResult r = relocalise_scan(*anchor_, pts_B, prior, rp);
   const ScanMatchResult& m = r.match;
   if (m.status != ScanMatchStatus::kOk && m.status != ScanMatchStatus::kDegenerate) return false;
   Pose2d fix = m.pose;
   Eigen::Vector2d line = Eigen::Vector2d::Zero();
   if (m.status == ScanMatchStatus::kDegenerate) {
     // Along a corridor: the translation across the line of rivals (or the weakest direction's ground-plane
-    // part) only; the heading as matched (parallel walls fix it). A projection in (x, y, yaw·r) would move
-    // the heading as well when the weakest direction mixes them.
-    // A weakest direction that turns as much as it moves is no corridor: nothing to take.
+    // part) only, the heading as matched (parallel walls fix it); nothing when the weakest direction turns as
+    // much as it moves. And only a small one: a corridor's fit moved the rover 2.0–2.3 m the wrong way on 4 of
+    // 12 runs measured (a sweep of one wall laid on the start map's other wall, a corridor's width away).
     if (std::abs(m.degenerate_direction.z()) > 0.3) return false;
     line = m.degenerate_direction.head<2>();
     if (!(line.norm() > 1e-6)) return false;
     line.normalize();
     Eigen::Vector2d d(m.pose.x_m - prior.x_m, m.pose.y_m - prior.y_m);
     d -= line.dot(d) * line;
+    if (d.norm() > p_.anchor_corridor_max_m) return false;
     fix = Pose2d{prior.x_m + d.x(), prior.y_m + d.y(), m.pose.yaw_rad};
   }
   Eigen::Matrix3d cov = m.covariance * p_.match_covariance_scale;
@@ -571,7 +580,7 @@ bool NavigateCompanion::try_anchor() {
   cov(0, 0) += p_.anchor_sigma_floor_m * p_.anchor_sigma_floor_m;
   cov(1, 1) += p_.anchor_sigma_floor_m * p_.anchor_sigma_floor_m;
   cov(2, 2) = std::max(cov(2, 2), p_.anchor_yaw_sigma_floor_rad * p_.anchor_yaw_sigma_floor_rad);
-  // Nothing is known along the line: a large variance there.
+  // Nothing is known along a corridor's line: a large variance there.
   if (line.squaredNorm() > 0) cov.topLeftCorner<2, 2>() += 100.0 * line * line.transpose();
   const double corr = std::hypot(fix.x_m - prior.x_m, fix.y_m - prior.y_m);
   bool applied;
@@ -594,7 +603,7 @@ bool NavigateCompanion::try_anchor() {
   travel_last_ = now;
   event("relocalised", fmt("against the map made at the start: moved %.2f m, turned %.3f rad, score %.2f",
                            std::hypot(now.x_m - prior.x_m, now.y_m - prior.y_m), dyaw, r.best_score) +
-                           (m.status == ScanMatchStatus::kOk ? "" : " (across a corridor only)"));
+                           (line.squaredNorm() > 0 ? " (across a corridor only)" : ""));
   return true;
 }
 

@@ -153,12 +153,19 @@ struct NavigateParams {
   // × match_covariance_scale, with anchor_sigma_floor_m and anchor_yaw_sigma_floor_rad as floors.
   bool anchor_relocalisation = true;
   double anchor_capture_m = 0.3;             ///< (m), > 0
-  double anchor_radius_m = 1.5;              ///< (m), > 0
+  double anchor_radius_m = 3.0;              ///< (m), > 0
   double anchor_min_travel_m = 5.0;          ///< (m), ≥ 0
   double anchor_retry_travel_m = 1.0;        ///< (m), ≥ 0
   double anchor_reset_m = 0.1;               ///< (m), ≥ 0
   double anchor_sigma_floor_m = 0.05;        ///< (m), > 0
   double anchor_yaw_sigma_floor_rad = 0.03;  ///< (rad), > 0
+  /// The search window (anchor.search_xy_m at most) is what the drift can have grown to since the anchor or the
+  /// last anchor fix: anchor_drift_floor_m + anchor_drift_per_m × the distance driven since. A wider window
+  /// only finds other places the sweep fits (two parallel 3 m drifts: one wall seen fits the other drift).
+  double anchor_drift_floor_m = 0.3;         ///< (m), > 0
+  double anchor_drift_per_m = 0.05;          ///< (m per m driven), ≥ 0
+  /// A corridor's fit (degenerate along it) corrects across it by at most this, else it is refused (m), ≥ 0.
+  double anchor_corridor_max_m = 1.0;
   RelocaliseParams anchor;
   // Executive.
   double costmap_period_s = 0.5;       ///< costmap rebuild period (s)

@@ -162,41 +162,36 @@ std::vector<uint8_t> reachable_free_mask(const sim::Scenario& sc, const mission:
   const int si = g.index(s.cx, s.cy);
   dist[size_t(si)] = 0;
   queue.push_back(si);
+  // Label-correcting relaxation over the 8 neighbours: step(i, j, k) is the distance j gets from i (k < 4: a
+  // side step), infinite where it may not be entered.
   const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  while (!queue.empty()) {
-    const int i = queue.front();
-    queue.pop_front();
-    const int cx = i % g.width_cells, cy = i / g.width_cells;
-    for (int k = 0; k < 8; ++k) {
-      const int nx = cx + dx[k], ny = cy + dy[k];
-      if (!g.contains(nx, ny)) continue;
-      const int j = g.index(nx, ny);
-      if (centre_ok[size_t(j)] && dist[size_t(j)] > 0) {
-        dist[size_t(j)] = 0;
-        queue.push_back(j);
+  auto relax = [&](auto step) {
+    while (!queue.empty()) {
+      const int i = queue.front();
+      queue.pop_front();
+      const int cx = i % g.width_cells, cy = i / g.width_cells;
+      for (int k = 0; k < 8; ++k) {
+        const int nx = cx + dx[k], ny = cy + dy[k];
+        if (!g.contains(nx, ny)) continue;
+        const int j = g.index(nx, ny);
+        const float nd = step(i, j, k);
+        if (nd < dist[size_t(j)]) {
+          dist[size_t(j)] = nd;
+          queue.push_back(j);
+        }
       }
     }
-  }
-  // Dijkstra-like growth (a BFS with step lengths; small radius, so a simple relaxation queue suffices).
+  };
+  relax([&](int, int j, int) { return centre_ok[size_t(j)] ? 0.0f : INFINITY; });
+  // Then the 0.5 m growth through free cells, by step lengths.
   const double grow = 0.5;
   for (size_t i = 0; i < n; ++i)
     if (dist[i] == 0) queue.push_back(int(i));
-  while (!queue.empty()) {
-    const int i = queue.front();
-    queue.pop_front();
-    const int cx = i % g.width_cells, cy = i / g.width_cells;
-    for (int k = 0; k < 8; ++k) {
-      const int nx = cx + dx[k], ny = cy + dy[k];
-      if (!g.contains(nx, ny)) continue;
-      const int j = g.index(nx, ny);
-      if (!free[size_t(j)]) continue;
-      const float nd = dist[size_t(i)] + float((k < 4 ? 1.0 : std::sqrt(2.0)) * g.resolution_m);
-      if (nd <= grow && nd < dist[size_t(j)]) {
-        dist[size_t(j)] = nd;
-        queue.push_back(j);
-      }
-    }
-  }
+  relax([&](int i, int j, int k) {
+    if (!free[size_t(j)]) return float(INFINITY);
+    const float nd = dist[size_t(i)] + float((k < 4 ? 1.0 : std::sqrt(2.0)) * g.resolution_m);
+    return nd <= grow ? nd : float(INFINITY);
+  });
   std::vector<uint8_t> mask(n, 0);
   for (size_t i = 0; i < n; ++i) mask[i] = free[i] && std::isfinite(dist[i]);
   return mask;

@@ -105,7 +105,9 @@ TEST(MissionCli, DefaultMissionStartsSamplesAndReportsEveryField) {
   EXPECT_TRUE(has_decision(j, "mission started"));
   EXPECT_TRUE(has_decision(j, "sample point reached"));
   for (const auto& d : j["decisions"])
-    if (d["t_s"].get<double>() < 70.0) EXPECT_NE(d["to"], "HOLD") << "the burst at 45 s is over by the start: " << d.dump();
+    if (d["t_s"].get<double>() < 70.0) {
+      EXPECT_NE(d["to"], "HOLD") << "the burst at 45 s is over by the start: " << d.dump();
+    }
   ASSERT_GE(j["samples"].size(), 1u);
   const auto& s = j["samples"][0];
   EXPECT_EQ(s["name"], "drift water");
@@ -141,7 +143,9 @@ TEST(MissionCli, HilFirstMinutesWithTheFirmwareInTheLoop) {
   EXPECT_GT(j["distance_m"].get<double>(), 2.0);
   EXPECT_GT(j["coverage"].get<double>(), 0.15);
   for (const auto& d : j["decisions"])
-    if (d["t_s"].get<double>() < 70.0) EXPECT_NE(d["to"], "HOLD") << d.dump();
+    if (d["t_s"].get<double>() < 70.0) {
+      EXPECT_NE(d["to"], "HOLD") << d.dump();
+    }
 }
 
 // Tests that a run writes every output a user opens: report.html (self-contained: no script or stylesheet loaded
@@ -258,7 +262,9 @@ void expect_accepted(const nlohmann::json& j) {
     EXPECT_LE(t["nearest_report_m"].get<double>(), 1.0) << t.dump();
   }
   for (const auto& smp : j["samples"])
-    if (smp["name"].get<std::string>().rfind("anomaly", 0) != 0) EXPECT_EQ(smp["status"], "taken") << smp.dump();
+    if (smp["name"].get<std::string>().rfind("anomaly", 0) != 0) {
+      EXPECT_EQ(smp["status"], "taken") << smp.dump();
+    }
   EXPECT_LE(j["home_error_m"].get<double>(), 0.3);
 }
 

@@ -84,7 +84,11 @@ TEST(Executive, AnInvestigationEndsWhenItsBudgetIsSpent) {
   EXPECT_NE(ex.decisions().back().reason.find("budget"), std::string::npos);
 }
 
-TEST(Executive, AnAlarmMakesAKeepOutZoneAndSendsItHome) {
+// Tests that every alarm level makes a keep-out zone, that methane at its alarm level withdraws the rover home
+// (an explosive atmosphere) and that the other alarms — a dose rate above the keep-out level, low oxygen, CO,
+// H2S — leave it out there (investigating: the reading is above its warning level too) around the zone (a mission ended at 41 % coverage on an unseen pillar working when a
+// dose-rate alarm next to a gamma source sent it home); without withdraw_on_methane_alarm methane does the same.
+TEST(Executive, AnAlarmMakesAKeepOutZoneAndOnlyMethaneSendsItHome) {
   Executive ex = started();
   Inputs in = at(10, 3, 3);
   in.readings.methane_ppm = 16000;
@@ -92,14 +96,20 @@ TEST(Executive, AnAlarmMakesAKeepOutZoneAndSendsItHome) {
   EXPECT_TRUE(cmd.keep_out_here);
   EXPECT_EQ(cmd.state, State::kReturn);
   EXPECT_NE(ex.decisions().back().reason.find("alarm"), std::string::npos);
-  // Dose above the keep-out level, and low oxygen, do the same.
-  for (int k = 0; k < 2; ++k) {
-    Executive e2 = started();
+  EXPECT_NE(ex.decisions().back().reason.find("withdraw"), std::string::npos);
+  for (int k = 0; k < 5; ++k) {
+    ExecutiveParams p;
+    if (k == 4) p.thresholds.withdraw_on_methane_alarm = false;
+    Executive e2(p);
+    e2.start(0, 0, 0);
     Inputs i2 = at(5, 2, 2);
     if (k == 0) i2.readings.dose_usv_h = 150;
-    else i2.readings.oxygen_vol_pct = 17.0;
+    else if (k == 1) i2.readings.oxygen_vol_pct = 17.0;
+    else if (k == 2) i2.readings.co_ppm = 250;
+    else if (k == 3) i2.readings.h2s_ppm = 20;
+    else i2.readings.methane_ppm = 16000;
     EXPECT_TRUE(e2.step(i2).keep_out_here) << k;
-    EXPECT_EQ(e2.state(), State::kReturn) << k;
+    EXPECT_EQ(e2.state(), State::kInvestigate) << k;  // the reading is above its warning level too: not home
   }
 }
 
