@@ -39,4 +39,10 @@ BENCHMARK(BM_MissionRubbleRoom)->Unit(benchmark::kMillisecond)->Iterations(1);
 void BM_MissionGalleryLoop(benchmark::State& state) { run_mission(state, "gallery_loop"); }
 BENCHMARK(BM_MissionGalleryLoop)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+void BM_MissionMineMission(benchmark::State& state) { run_mission(state, "mine_mission"); }
+BENCHMARK(BM_MissionMineMission)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_MissionHillside(benchmark::State& state) { run_mission(state, "hillside"); }
+BENCHMARK(BM_MissionHillside)->Unit(benchmark::kMillisecond)->Iterations(1);
+
 }  // namespace

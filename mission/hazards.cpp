@@ -165,9 +165,10 @@ namespace {
 double background(const survey::KernelMap& m, double min_confidence) {
   std::vector<double> v;
   const nav::GridGeometry& g = m.grid();
+  const double w_min = m.weight_for_confidence(min_confidence);
   for (int cy = 0; cy < g.height_cells; ++cy)
     for (int cx = 0; cx < g.width_cells; ++cx)
-      if (m.weight(cx, cy) > 0 && m.confidence(cx, cy) >= min_confidence) v.push_back(m.weighted_mean(cx, cy));
+      if (m.weight(cx, cy) > 0 && m.weight(cx, cy) >= w_min) v.push_back(m.weighted_mean(cx, cy));
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];

@@ -432,13 +432,11 @@ void MissionCompanion::refresh_report() {
 double MissionCompanion::explored_area_m2() const {
   const nav::OccupancyGrid& g = nav_->grid();
   const nav::GridGeometry& gg = g.geometry();
+  if (area_mask_.size() != gg.cell_count()) area_mask_ = nav::polygon_mask(gg, area_, false);
   int64_t n = 0;
   for (int cy = 0; cy < gg.height_cells; ++cy)
     for (int cx = 0; cx < gg.width_cells; ++cx)
-      if (g.state(cx, cy) != nav::CellState::kUnknown &&
-          nav::point_in_polygon(area_, nav::PointXY{gg.origin_x_m + (cx + 0.5) * gg.resolution_m,
-                                                    gg.origin_y_m + (cy + 0.5) * gg.resolution_m}))
-        ++n;
+      if (area_mask_[gg.index(cx, cy)] && g.state(cx, cy) != nav::CellState::kUnknown) ++n;
   return double(n) * gg.resolution_m * gg.resolution_m;
 }
 

@@ -206,6 +206,7 @@ class MissionCompanion : public companion::Companion {
   survey::PulseCounter geiger_;
   std::vector<std::pair<double, uint32_t>> recent_counts_;  // (t, pulses) over dose_window_s
   nav::Polygon area_;
+  mutable std::vector<uint8_t> area_mask_;  // explored_area_m2()'s cells of the area, made at its first call
   std::vector<nav::Polygon> keep_out_;
   std::vector<std::pair<double, double>> radiation_zones_;
   MissionReadings readings_;

@@ -105,6 +105,32 @@ bool point_in_polygon(const Polygon& polygon, const PointXY& p) {
   return inside;
 }
 
+std::vector<uint8_t> polygon_mask(const GridGeometry& g, const Polygon& polygon, bool empty_is_everywhere) {
+  const std::vector<PointXY>& v = polygon.vertices;
+  const std::size_t n = v.size();
+  if (n < 3) return std::vector<uint8_t>(g.cell_count(), empty_is_everywhere ? 1 : 0);
+  std::vector<uint8_t> out(g.cell_count(), 0);
+  std::vector<double> xs;
+  for (int cy = 0; cy < g.height_cells; ++cy) {
+    const double y = g.center(0, cy).y_m;
+    // The crossings point_in_polygon() counts for a point of this row: edges that straddle y, at x.
+    xs.clear();
+    for (std::size_t i = 0, j = n - 1; i < n; j = i++)
+      if ((v[i].y_m > y) != (v[j].y_m > y))
+        xs.push_back(v[j].x_m + (y - v[j].y_m) * (v[i].x_m - v[j].x_m) / (v[i].y_m - v[j].y_m));
+    if (xs.empty()) continue;
+    std::sort(xs.begin(), xs.end());
+    // Inside when the number of crossings strictly right of the centre (px < x) is odd.
+    std::size_t at_or_left = 0;
+    for (int cx = 0; cx < g.width_cells; ++cx) {
+      const double px = g.center(cx, cy).x_m;
+      while (at_or_left < xs.size() && !(px < xs[at_or_left])) ++at_or_left;
+      out[g.index(cx, cy)] = (xs.size() - at_or_left) % 2 == 1 ? 1 : 0;
+    }
+  }
+  return out;
+}
+
 std::vector<float> squared_distance_transform(const GridGeometry& g, const std::vector<uint8_t>& source) {
   const int w = g.width_cells, h = g.height_cells;
   std::vector<float> out(g.cell_count());
@@ -135,19 +161,20 @@ Costmap build_costmap(const OccupancyGrid& grid, const TraversabilityLayer* trav
   return build_costmap_window(grid, trav, keep_out, p, CellWindow{0, 0, g.width_cells - 1, g.height_cells - 1});
 }
 
-Costmap build_costmap_window(const OccupancyGrid& grid, const TraversabilityLayer* trav,
-                             const std::vector<Polygon>& keep_out, const CostmapParams& p, CellWindow win) {
-  validate(p);
+namespace {
+
+uint8_t unknown_cost_of(const CostmapParams& p) {
+  return p.unknown_policy == UnknownPolicy::kLethal ? kCostLethal
+         : p.unknown_policy == UnknownPolicy::kHighCost ? p.unknown_cost
+                                                        : kCostFree;
+}
+
+// The costs of the cells of `win` (already clipped, not empty), as the grid of the window alone gives them,
+// written into `out` for the cells of `write` (a part of win).
+void compute_window(const OccupancyGrid& grid, const TraversabilityLayer* trav, const std::vector<Polygon>& keep_out,
+                    const CostmapParams& p, const CellWindow& win, const CellWindow& write, Costmap& out) {
   const GridGeometry& g = grid.geometry();
-  if (trav && !(trav->geometry() == g))
-    throw std::invalid_argument("traversability: its geometry differs from the occupancy grid's");
-  const uint8_t unknown = p.unknown_policy == UnknownPolicy::kLethal ? kCostLethal
-                          : p.unknown_policy == UnknownPolicy::kHighCost ? p.unknown_cost
-                                                                         : kCostFree;
-  Costmap out(g, unknown);
-  win.cx0 = std::max(win.cx0, 0), win.cy0 = std::max(win.cy0, 0);
-  win.cx1 = std::min(win.cx1, g.width_cells - 1), win.cy1 = std::min(win.cy1, g.height_cells - 1);
-  if (win.cx1 < win.cx0 || win.cy1 < win.cy0) return out;
+  const uint8_t unknown = unknown_cost_of(p);
   // The window as a grid of its own.
   const GridGeometry wg{g.origin_x_m + win.cx0 * g.resolution_m, g.origin_y_m + win.cy0 * g.resolution_m, g.resolution_m,
                         win.cx1 - win.cx0 + 1, win.cy1 - win.cy0 + 1};
@@ -171,29 +198,55 @@ Costmap build_costmap_window(const OccupancyGrid& grid, const TraversabilityLaye
         if (point_in_polygon(poly, wg.center(cx, cy))) source[wg.index(cx, cy)] = 1;
   }
 
-  std::vector<uint8_t> cost(n, kCostFree);
   const std::vector<float> d2 = squared_distance_transform(wg, source);
-  // Inflation cost by squared distance in cells: a table over the few distances within the radius.
+  // Inflation cost by squared distance in cells.
   const double res = g.resolution_m;
   const double radius_cells = p.inflation_radius_m / res;
   const float max_d2 = float(radius_cells * radius_cells);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (source[i]) {
-      cost[i] = kCostLethal;
-    } else if (d2[i] <= max_d2) {
-      cost[i] = inflation_cost(p, std::sqrt(double(d2[i])) * res);
-    }
-  }
-  for (int cy = 0; cy < wg.height_cells; ++cy) {
-    for (int cx = 0; cx < wg.width_cells; ++cx) {
-      const int gx = cx + win.cx0, gy = cy + win.cy0;
-      uint8_t c = cost[wg.index(cx, cy)];
+  for (int gy = write.cy0; gy <= write.cy1; ++gy) {
+    for (int gx = write.cx0; gx <= write.cx1; ++gx) {
+      const std::size_t i = wg.index(gx - win.cx0, gy - win.cy0);
+      uint8_t c = kCostFree;
+      if (source[i]) {
+        c = kCostLethal;
+      } else if (d2[i] <= max_d2) {
+        c = inflation_cost(p, std::sqrt(double(d2[i])) * res);
+      }
       if (grid.state(gx, gy) == CellState::kUnknown) c = std::max(c, unknown);
       if (trav) c = std::max(c, slope_cost(p, trav->cell(gx, gy)));
       out.set_cost(gx, gy, c);
     }
   }
+}
+
+}  // namespace
+
+Costmap build_costmap_window(const OccupancyGrid& grid, const TraversabilityLayer* trav,
+                             const std::vector<Polygon>& keep_out, const CostmapParams& p, CellWindow win) {
+  validate(p);
+  const GridGeometry& g = grid.geometry();
+  if (trav && !(trav->geometry() == g))
+    throw std::invalid_argument("traversability: its geometry differs from the occupancy grid's");
+  Costmap out(g, unknown_cost_of(p));
+  win = win.clipped(g.width_cells, g.height_cells);
+  if (win.empty()) return out;
+  compute_window(grid, trav, keep_out, p, win, win, out);
   return out;
+}
+
+void update_costmap(Costmap& costmap, const OccupancyGrid& grid, const TraversabilityLayer* trav,
+                    const std::vector<Polygon>& keep_out, const CostmapParams& p, const CellWindow& changed) {
+  validate(p);
+  const GridGeometry& g = grid.geometry();
+  if (!(costmap.geometry() == g)) throw std::invalid_argument("update_costmap: the costmap's geometry differs from the grid's");
+  if (trav && !(trav->geometry() == g))
+    throw std::invalid_argument("traversability: its geometry differs from the occupancy grid's");
+  // A cell's cost depends on its own state and on the sources within the inflation radius: the cells that can
+  // have changed lie within that radius of the change, and their sources within it again.
+  const int r = int(std::ceil(p.inflation_radius_m / g.resolution_m)) + 1;
+  const CellWindow write = changed.grown(r).clipped(g.width_cells, g.height_cells);
+  if (write.empty()) return;
+  compute_window(grid, trav, keep_out, p, write.grown(r).clipped(g.width_cells, g.height_cells), write, costmap);
 }
 
 }  // namespace nav

@@ -65,6 +65,11 @@ struct Polygon {
 /// True when p is inside the polygon (even-odd rule; a polygon of fewer than 3 vertices has no inside).
 bool point_in_polygon(const Polygon& polygon, const PointXY& p);
 
+/// 1 for every cell whose centre point_in_polygon() puts inside the polygon, else 0 (row-major), computed by
+/// scanlines — the same crossings, once per row instead of once per cell. A polygon of fewer than 3 vertices
+/// gives all 1 when `empty_is_everywhere` (an area not given: everything), else all 0.
+std::vector<uint8_t> polygon_mask(const GridGeometry& geometry, const Polygon& polygon, bool empty_is_everywhere);
+
 /// The costs over a grid geometry.
 class Costmap {
  public:
@@ -96,17 +101,21 @@ class Costmap {
 Costmap build_costmap(const OccupancyGrid& grid, const TraversabilityLayer* traversability,
                       const std::vector<Polygon>& keep_out, const CostmapParams& params = CostmapParams{});
 
-/// A rectangle of cells, corners included (cx0 ≤ cx ≤ cx1, cy0 ≤ cy ≤ cy1).
-struct CellWindow {
-  int cx0 = 0, cy0 = 0, cx1 = -1, cy1 = -1;
-};
-
 /// The same costs computed only inside `window` (clipped to the grid); every cell outside it gets the unknown
 /// policy's cost. Equal to build_costmap() when every cell that is not unknown or has a traversability
 /// measurement, and every keep-out polygon, lies inside the window shrunk by inflation_radius_m (the cost
 /// then scales with the part of the map that has been seen, not with its bounds).
 Costmap build_costmap_window(const OccupancyGrid& grid, const TraversabilityLayer* traversability,
                              const std::vector<Polygon>& keep_out, const CostmapParams& params, CellWindow window);
+
+/// Brings `costmap` up to date, in place, after the grid's cell states, the traversability layer or the keep-out
+/// zones changed only inside `changed` (grid cells): recomputes the cells within inflation_radius_m of it (from
+/// the sources within twice that) and leaves the rest, whose costs cannot have changed. When `costmap` was what
+/// build_costmap() gives for the state before the change, under the same params, it is then equal to
+/// build_costmap() of the new state — at a cost that scales with the change, not with the map. An empty window
+/// changes nothing. Throws std::invalid_argument for invalid params or mismatched geometries.
+void update_costmap(Costmap& costmap, const OccupancyGrid& grid, const TraversabilityLayer* traversability,
+                    const std::vector<Polygon>& keep_out, const CostmapParams& params, const CellWindow& changed);
 
 /// Squared Euclidean distance (in cells²) from every cell centre to the nearest cell with source[i] true
 /// (exact, Felzenszwalb & Huttenlocher 2012); a huge value when there is none.

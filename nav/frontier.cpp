@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <queue>
 #include <sstream>
@@ -29,14 +30,6 @@ std::string check(const FrontierParams& p) {
 namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
-
-std::vector<uint8_t> area_mask(const GridGeometry& g, const Polygon& area) {
-  std::vector<uint8_t> in(g.cell_count(), 1);
-  if (area.vertices.size() < 3) return in;
-  for (int cy = 0; cy < g.height_cells; ++cy)
-    for (int cx = 0; cx < g.width_cells; ++cx) in[g.index(cx, cy)] = point_in_polygon(area, g.center(cx, cy)) ? 1 : 0;
-  return in;
-}
 
 double distance2(const PointXY& a, const PointXY& b) {
   return (a.x_m - b.x_m) * (a.x_m - b.x_m) + (a.y_m - b.y_m) * (a.y_m - b.y_m);
@@ -110,38 +103,62 @@ std::vector<float> travel_costs(const Costmap& costmap, const PointXY& start, do
   std::vector<float> dist(g.cell_count(), kInf);
   CellXY s;
   if (!g.cell_of(start.x_m, start.y_m, s)) return dist;
+  const int w = g.width_cells, h = g.height_cells;
+  const uint8_t* cost = costmap.data().data();
   // A robot standing in a blocked (inscribed) cell may leave it through blocked but not lethal cells until it
   // reaches a passable one: escape[i] marks such cells reached only that way.
   std::vector<uint8_t> escape(g.cell_count(), 0);
-  using Entry = std::pair<float, uint32_t>;
-  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> open;
+  // Step lengths by neighbour kind and cost, as len · (1 + cost_weight · c / 252) (m).
+  std::vector<double> step(2 * 256);
+  const double res = g.resolution_m;
+  for (int k = 0; k < 2; ++k)
+    for (int c = 0; c < 256; ++c) step[size_t(k * 256 + c)] = (k == 0 ? 1.0 : std::sqrt(2.0)) * res * (1.0 + cost_weight * c / 252.0);
+  // Dijkstra with a bucket queue (Dial): every step is at least one cell long (res), so the cells whose
+  // distance lies in [k·res, (k+1)·res) cannot shorten each other's and are final, in any order, once the
+  // buckets below k are done. The buckets form a ring as long as the longest step.
+  const double step_max = step.back();
+  const long ring = long(std::ceil(step_max / res)) + 2;
+  std::vector<std::vector<uint32_t>> bucket(static_cast<size_t>(ring));
+  std::vector<uint8_t> done(g.cell_count(), 0);
   const uint32_t si = uint32_t(g.index(s.cx, s.cy));
   dist[si] = 0.0f;
-  escape[si] = costmap.cost(s.cx, s.cy) >= blocked_cost;
-  open.push({0.0f, si});
+  escape[si] = cost[si] >= blocked_cost;
+  bucket[0].push_back(si);
+  size_t pending = 1;
   static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  const double res = g.resolution_m;
-  while (!open.empty()) {
-    const auto [d, i] = open.top();
-    open.pop();
-    if (d > dist[i]) continue;
-    const int cx = int(i % uint32_t(g.width_cells)), cy = int(i / uint32_t(g.width_cells));
-    const uint8_t limit = escape[i] ? kCostLethal : blocked_cost;
-    for (int k = 0; k < 8; ++k) {
-      const int nx = cx + kDx[k], ny = cy + kDy[k];
-      if (!g.contains(nx, ny)) continue;
-      const uint8_t c = costmap.cost(nx, ny);
-      if (c >= limit) continue;
-      // A diagonal step may not cut the corner of a cell it could not enter.
-      if (k >= 4 && (costmap.cost(cx + kDx[k], cy) >= limit || costmap.cost(cx, cy + kDy[k]) >= limit)) continue;
-      const double len = (k < 4 ? 1.0 : std::sqrt(2.0)) * res;
-      const float nd = float(d + len * (1.0 + cost_weight * c / 252.0));
-      const std::size_t ni = g.index(nx, ny);
-      if (nd < dist[ni]) {
-        dist[ni] = nd;
-        escape[ni] = c >= blocked_cost;
-        open.push({nd, uint32_t(ni)});
+  for (long k = 0; pending > 0; ++k) {
+    std::vector<uint32_t>& here = bucket[size_t(k % ring)];
+    while (!here.empty()) {
+      const uint32_t i = here.back();
+      here.pop_back();
+      --pending;
+      if (done[i]) continue;
+      done[i] = 1;
+      const float d = dist[i];
+      const int cx = int(i % uint32_t(w)), cy = int(i / uint32_t(w));
+      const uint8_t limit = escape[i] ? kCostLethal : blocked_cost;
+      const bool inner = cx > 0 && cy > 0 && cx < w - 1 && cy < h - 1;
+      // Outside the grid is lethal: a cell on the border tests its neighbours' bounds.
+      const auto cost_of = [&](int x, int y) -> uint8_t {
+        return (inner || (x >= 0 && y >= 0 && x < w && y < h)) ? cost[size_t(y) * size_t(w) + size_t(x)] : kCostLethal;
+      };
+      for (int n = 0; n < 8; ++n) {
+        const int nx = cx + kDx[n], ny = cy + kDy[n];
+        const uint8_t c = cost_of(nx, ny);
+        if (c >= limit) continue;
+        // A diagonal step may not cut the corner of a cell it could not enter.
+        if (n >= 4 && (cost_of(nx, cy) >= limit || cost_of(cx, ny) >= limit)) continue;
+        const std::size_t ni = size_t(ny) * size_t(w) + size_t(nx);
+        if (done[ni]) continue;
+        const float nd = float(d + step[size_t((n < 4 ? 0 : 256) + c)]);
+        if (nd < dist[ni]) {
+          dist[ni] = nd;
+          escape[ni] = c >= blocked_cost;
+          const long kb = std::max(k + 1, long(std::floor(double(nd) / res)));
+          bucket[size_t(kb % ring)].push_back(uint32_t(ni));
+          ++pending;
+        }
       }
     }
   }
@@ -156,7 +173,7 @@ std::vector<FrontierCluster> find_frontiers(const OccupancyGrid& grid, const Cos
                                             const std::vector<float>* travel) {
   const GridGeometry& g = grid.geometry();
   if (!(costmap.geometry() == g)) throw std::invalid_argument("find_frontiers: the costmap's geometry differs from the grid's");
-  const std::vector<uint8_t> in = area_mask(g, area);
+  const std::vector<uint8_t> in = polygon_mask(g, area, true);
   if (travel && travel->size() != g.cell_count())
     throw std::invalid_argument("find_frontiers: the travel costs do not cover the grid");
   std::vector<float> own;
@@ -187,6 +204,20 @@ std::vector<FrontierCluster> find_frontiers(const OccupancyGrid& grid, const Cos
   const int gain_r = int(std::ceil(p.sensor_range_m / g.resolution_m));
   const double cell_area = g.resolution_m * g.resolution_m;
   const int seg = std::max(1, int(std::round(p.max_segment_m / g.resolution_m)));
+  // Unknown cells of the area counted along each row (prefix sums, width + 1 per row), and the disc's half
+  // width at each row offset: the cells with dx² + dy² ≤ gain_r².
+  std::vector<int> unknown_prefix(std::size_t(g.width_cells + 1) * std::size_t(g.height_cells), 0);
+  for (int cy = 0; cy < g.height_cells; ++cy) {
+    int* row = &unknown_prefix[std::size_t(cy) * std::size_t(g.width_cells + 1)];
+    for (int cx = 0; cx < g.width_cells; ++cx)
+      row[cx + 1] = row[cx] + (in[g.index(cx, cy)] && grid.state(cx, cy) == CellState::kUnknown ? 1 : 0);
+  }
+  std::vector<int> span(std::size_t(2 * gain_r + 1));
+  for (int dy = -gain_r; dy <= gain_r; ++dy) {
+    int half = 0;
+    while ((half + 1) * (half + 1) + dy * dy <= gain_r * gain_r) ++half;
+    span[std::size_t(dy + gain_r)] = half;
+  }
   // One cluster: its goal (the reachable cell nearest its centroid), travel cost, gain and utility.
   auto make_cluster = [&](std::vector<CellXY> cells) {
     FrontierCluster cl;
@@ -213,15 +244,19 @@ std::vector<FrontierCluster> find_frontiers(const OccupancyGrid& grid, const Cos
         cl.reachable = true;
       }
     }
-    // Gain: unknown area inside the exploration area within the sensor range of the goal.
+    // Gain: unknown area inside the exploration area within the sensor range of the goal (the disc row by row,
+    // each row's span from the prefix counts).
     const CellXY gc = g.cell_at(cl.goal.x_m, cl.goal.y_m);
     int unknown = 0;
-    for (int dy = -gain_r; dy <= gain_r; ++dy)
-      for (int dx = -gain_r; dx <= gain_r; ++dx) {
-        if (dx * dx + dy * dy > gain_r * gain_r) continue;
-        const int nx = gc.cx + dx, ny = gc.cy + dy;
-        if (g.contains(nx, ny) && in[g.index(nx, ny)] && grid.state(nx, ny) == CellState::kUnknown) ++unknown;
-      }
+    for (int dy = -gain_r; dy <= gain_r; ++dy) {
+      const int ny = gc.cy + dy;
+      if (ny < 0 || ny >= g.height_cells) continue;
+      const int half = span[std::size_t(dy + gain_r)];
+      const int x0 = std::max(gc.cx - half, 0), x1 = std::min(gc.cx + half, g.width_cells - 1);
+      if (x1 < x0) continue;
+      const std::size_t row = std::size_t(ny) * std::size_t(g.width_cells + 1);
+      unknown += unknown_prefix[row + std::size_t(x1) + 1] - unknown_prefix[row + std::size_t(x0)];
+    }
     cl.gain_m2 = unknown * cell_area;
     cl.utility = cl.reachable ? cl.gain_m2 - p.distance_weight * cl.travel_cost_m
                               : -std::numeric_limits<double>::infinity();

@@ -55,6 +55,40 @@ struct GridGeometry {
   double max_y_m() const { return origin_y_m + height_cells * resolution_m; }
 };
 
+/// A rectangle of cells, corners included (cx0 ≤ cx ≤ cx1, cy0 ≤ cy ≤ cy1); empty when cx1 < cx0 or cy1 < cy0.
+struct CellWindow {
+  int cx0 = 0, cy0 = 0, cx1 = -1, cy1 = -1;
+
+  bool empty() const { return cx1 < cx0 || cy1 < cy0; }
+  /// Grows the window to hold (cx, cy).
+  void include(int cx, int cy) {
+    if (empty()) {
+      cx0 = cx1 = cx, cy0 = cy1 = cy;
+      return;
+    }
+    if (cx < cx0) cx0 = cx;
+    if (cx > cx1) cx1 = cx;
+    if (cy < cy0) cy0 = cy;
+    if (cy > cy1) cy1 = cy;
+  }
+  /// Grows the window to hold w.
+  void include(const CellWindow& w) {
+    if (w.empty()) return;
+    include(w.cx0, w.cy0);
+    include(w.cx1, w.cy1);
+  }
+  /// The window grown by `cells` on every side (an empty window stays empty).
+  CellWindow grown(int cells) const {
+    return empty() ? *this : CellWindow{cx0 - cells, cy0 - cells, cx1 + cells, cy1 + cells};
+  }
+  /// The part inside a grid of the geometry's size (possibly empty).
+  CellWindow clipped(int width_cells, int height_cells) const {
+    CellWindow w{cx0 < 0 ? 0 : cx0, cy0 < 0 ? 0 : cy0, cx1 >= width_cells ? width_cells - 1 : cx1,
+                 cy1 >= height_cells ? height_cells - 1 : cy1};
+    return w;
+  }
+};
+
 inline bool operator==(const GridGeometry& a, const GridGeometry& b) {
   return a.origin_x_m == b.origin_x_m && a.origin_y_m == b.origin_y_m && a.resolution_m == b.resolution_m &&
          a.width_cells == b.width_cells && a.height_cells == b.height_cells;

@@ -427,7 +427,11 @@ void NavigateCompanion::on_telemetry() {
   while (history_.size() > 2 && history_.front().t_s < st.received_s - 3.0) history_.pop_front();
   if (attitude_valid_ && now_s_ - last_trav_s_ >= 0.2) {
     trav_.add_measurement(q.x_m, q.y_m, q.yaw_rad, roll_rad_, pitch_rad_);
-    grow_seen(q.x_m, q.y_m, p_.traversability.footprint_length_m + p_.traversability.footprint_width_m);
+    const double r = p_.traversability.footprint_length_m + p_.traversability.footprint_width_m;
+    grow_seen(q.x_m, q.y_m, r);
+    const GridGeometry& g = grid_.geometry();
+    const CellXY lo = g.cell_at(q.x_m - r, q.y_m - r), hi = g.cell_at(q.x_m + r, q.y_m + r);
+    layers_changed_.include(CellWindow{lo.cx, lo.cy, hi.cx, hi.cy});
     last_trav_s_ = now_s_;
   }
   // Stall: wheels commanded but hardly turning.
@@ -701,10 +705,25 @@ CellWindow NavigateCompanion::work_window() const {
 }
 
 void NavigateCompanion::rebuild_costmap() {
+  const GridGeometry& g = grid_.geometry();
   for (size_t i = keep_out_seen_; i < keep_out_.size(); ++i)
-    for (const PointXY& v : keep_out_[i].vertices) grow_seen(v.x_m, v.y_m, 0.0);
+    for (const PointXY& v : keep_out_[i].vertices) {
+      grow_seen(v.x_m, v.y_m, 0.0);
+      const CellXY c = g.cell_at(v.x_m, v.y_m);
+      layers_changed_.include(c.cx, c.cy);
+    }
   keep_out_seen_ = keep_out_.size();
-  costmap_ = build_costmap_window(grid_, &trav_, keep_out_, p_.costmap, work_window());
+  // Built once, then redone only where the grid's cell states, the traversability or the zones changed
+  // (update_costmap: equal to a new build, at a cost that scales with the change).
+  CellWindow changed = grid_.take_state_changes();
+  changed.include(layers_changed_);
+  layers_changed_ = CellWindow{};
+  if (!costmap_built_) {
+    costmap_ = build_costmap(grid_, &trav_, keep_out_, p_.costmap);
+    costmap_built_ = true;
+  } else {
+    update_costmap(costmap_, grid_, &trav_, keep_out_, p_.costmap, changed);
+  }
   last_costmap_s_ = now_s_;
 }
 

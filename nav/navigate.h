@@ -340,6 +340,8 @@ class NavigateCompanion : public companion::Companion {
   std::unique_ptr<LikelihoodField> field_;
   RectForceAngle tip_model_;
   CellWindow seen_;                    // cells any beam, measurement or zone may have touched
+  CellWindow layers_changed_;          // traversability cells measured and zones added since the last costmap update
+  bool costmap_built_ = false;         // costmap_ was built once and is since brought up to date in place
   size_t keep_out_seen_ = 0;
   std::vector<Polygon> keep_out_;      // given zones and the ones marked ahead after a tilt or a stall
 

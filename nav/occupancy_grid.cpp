@@ -71,17 +71,12 @@ double OccupancyGrid::probability(int cx, int cy) const {
   return 1.0 / (1.0 + std::exp(-log_odds(cx, cy)));
 }
 
-CellState OccupancyGrid::state(int cx, int cy) const {
-  if (!geometry_.contains(cx, cy)) return CellState::kUnknown;
-  const float l = log_odds_[geometry_.index(cx, cy)];
-  if (l > occupied_log_odds_) return CellState::kOccupied;
-  if (l < free_log_odds_) return CellState::kFree;
-  return CellState::kUnknown;
-}
-
 void OccupancyGrid::add_clamped(std::size_t i, double delta) {
-  const double l = std::clamp(double(log_odds_[i]) + delta, params_.log_odds_min, params_.log_odds_max);
-  log_odds_[i] = float(l);
+  const float before = log_odds_[i];
+  const float l = float(std::clamp(double(before) + delta, params_.log_odds_min, params_.log_odds_max));
+  log_odds_[i] = l;
+  if (state_of(l) != state_of(before))
+    changed_.include(int(i % std::size_t(geometry_.width_cells)), int(i / std::size_t(geometry_.width_cells)));
 }
 
 void OccupancyGrid::add_log_odds(int cx, int cy, double delta) {

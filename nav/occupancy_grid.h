@@ -107,7 +107,17 @@ class OccupancyGrid {
   /// Probability of occupied, 1 / (1 + e^−L); 0.5 outside the grid.
   double probability(int cx, int cy) const;
   /// Free below free_probability, occupied above occupied_probability, else unknown (also outside).
-  CellState state(int cx, int cy) const;
+  CellState state(int cx, int cy) const {
+    if (!geometry_.contains(cx, cy)) return CellState::kUnknown;
+    return state_of(log_odds_[geometry_.index(cx, cy)]);
+  }
+  /// The smallest window holding every cell whose state() changed since the last call or the construction
+  /// (empty when none), and starts the next one: what a layer built from the states must redo.
+  CellWindow take_state_changes() {
+    const CellWindow w = changed_;
+    changed_ = CellWindow{};
+    return w;
+  }
   /// All log-odds, row-major (see grid.h).
   const std::vector<float>& log_odds_data() const { return log_odds_; }
   /// Adds delta to a cell's log-odds and clamps it; outside the grid nothing happens.
@@ -115,12 +125,16 @@ class OccupancyGrid {
 
  private:
   void add_clamped(std::size_t i, double delta);
+  CellState state_of(float l) const {
+    return l > occupied_log_odds_ ? CellState::kOccupied : l < free_log_odds_ ? CellState::kFree : CellState::kUnknown;
+  }
 
   GridGeometry geometry_;
   OccupancyParams params_;
   float occupied_log_odds_;
   float free_log_odds_;
   std::vector<float> log_odds_;
+  CellWindow changed_;
 };
 
 /// logit(p) = log(p / (1 − p)).

@@ -38,12 +38,20 @@ void KernelMap::add(double x_m, double y_m, double value) {
   const int cx0 = std::max(lo.cx, 0), cy0 = std::max(lo.cy, 0);
   const int cx1 = std::min(hi.cx, grid_.width_cells - 1), cy1 = std::min(hi.cy, grid_.height_cells - 1);
   const double reach2 = reach_m * reach_m;
+  // The Gaussian is separable: exp(−(dx² + dy²)/2σ²) = exp(−dx²/2σ²) · exp(−dy²/2σ²), one exp per row and column.
+  wx_.resize(std::size_t(std::max(0, cx1 - cx0 + 1)));
+  for (int cx = cx0; cx <= cx1; ++cx) {
+    const double dx = grid_.center(cx, 0).x_m - x_m;
+    wx_[std::size_t(cx - cx0)] = std::exp(-dx * dx * inv_two_s2);
+  }
   for (int cy = cy0; cy <= cy1; ++cy) {
+    const double dy = grid_.center(0, cy).y_m - y_m;
+    const double wy = std::exp(-dy * dy * inv_two_s2);
     for (int cx = cx0; cx <= cx1; ++cx) {
       const nav::PointXY c = grid_.center(cx, cy);
-      const double d2 = (c.x_m - x_m) * (c.x_m - x_m) + (c.y_m - y_m) * (c.y_m - y_m);
+      const double d2 = (c.x_m - x_m) * (c.x_m - x_m) + dy * dy;
       if (d2 > reach2) continue;
-      const double w = std::exp(-d2 * inv_two_s2);
+      const double w = wx_[std::size_t(cx - cx0)] * wy;
       const std::size_t i = grid_.index(cx, cy);
       omega_[i] += w;
       sum_r_[i] += w * value;
@@ -63,6 +71,12 @@ void KernelMap::scale_values(double f) {
 double KernelMap::confidence(int cx, int cy) const {
   const double o = omega_[grid_.index(cx, cy)] / p_.confidence_scale;
   return 1.0 - std::exp(-o * o);
+}
+
+double KernelMap::weight_for_confidence(double c) const {
+  if (!(c > 0)) return 0.0;
+  if (c >= 1) return INFINITY;
+  return p_.confidence_scale * std::sqrt(-std::log1p(-c));
 }
 
 double KernelMap::spread(std::size_t i) const {
@@ -105,9 +119,10 @@ Extremum KernelMap::find(double min_confidence, int sign, const CellFilter& wher
   Extremum e;
   std::size_t best = 0;
   double best_v = 0.0;
+  const double w_min = weight_for_confidence(min_confidence);
   for (int cy = 0; cy < grid_.height_cells; ++cy) {
     for (int cx = 0; cx < grid_.width_cells; ++cx) {
-      if (omega_[grid_.index(cx, cy)] <= 0.0 || confidence(cx, cy) < min_confidence) continue;
+      if (omega_[grid_.index(cx, cy)] <= 0.0 || omega_[grid_.index(cx, cy)] < w_min) continue;
       if (where) {
         const nav::PointXY p = grid_.center(cx, cy);
         if (!where(p.x_m, p.y_m)) continue;
@@ -131,7 +146,7 @@ Extremum KernelMap::find(double min_confidence, int sign, const CellFilter& wher
   int n = 0;
   for (int cy = 0; cy < grid_.height_cells; ++cy) {
     for (int cx = 0; cx < grid_.width_cells; ++cx) {
-      if (omega_[grid_.index(cx, cy)] <= 0.0 || confidence(cx, cy) < min_confidence) continue;
+      if (omega_[grid_.index(cx, cy)] <= 0.0 || omega_[grid_.index(cx, cy)] < w_min) continue;
       if (sign * weighted_mean(cx, cy) < best_v - e.standard_error) continue;
       const nav::PointXY p = grid_.center(cx, cy);
       if (where && !where(p.x_m, p.y_m)) continue;

@@ -64,6 +64,9 @@ class KernelMap {
   /// times smaller (e.g. a gas layer after its sensor's R0 was corrected).
   void scale_values(double f);
   double confidence(int cx, int cy) const;
+  /// The weight from which the confidence reaches c: confidence(cx, cy) ≥ c ⇔ weight(cx, cy) ≥ this (0 for
+  /// c ≤ 0, infinite for c ≥ 1) — a threshold on the weight instead of an exp per cell.
+  double weight_for_confidence(double c) const;
   double mean(int cx, int cy) const;
   /// R/Ω without the prior (the readings' weighted mean); the prior where no reading reaches.
   double weighted_mean(int cx, int cy) const;
@@ -87,6 +90,7 @@ class KernelMap {
   nav::GridGeometry grid_;
   KernelMapParams p_;
   std::vector<double> omega_, sum_r_, sum_r2_, sum_w2_;
+  std::vector<double> wx_;  // add()'s scratch: the kernel's weights by column
   std::size_t readings_ = 0, rejected_ = 0;
 };
 

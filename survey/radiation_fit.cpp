@@ -138,6 +138,16 @@ RadiationFit fit_radiation_source(const std::vector<CountSample>& samples, const
   Vec4 best = Vec4::Zero();
   double best_ll = -INFINITY;
   std::vector<double> a(ss.size());
+  // The EM's sums run over the samples that recorded counts (the others add nothing to them): their indices,
+  // background coefficients b_i and tube terms c_i once for every candidate.
+  std::vector<std::size_t> counted;
+  std::vector<double> b_i, c_i;
+  for (std::size_t i = 0; i < ss.size(); ++i)
+    if (ss[i].counts > 0.0) {
+      counted.push_back(i);
+      b_i.push_back(ss[i].duration_s * p.sensitivity_cps_per_usv_h);
+      c_i.push_back(ss[i].duration_s * p.tube_background_cps);
+    }
   const double margin = p.search_margin_m;
   for (double y = min_y - margin; y <= max_y + margin + 1e-9; y += p.search_step_m) {
     for (double x = min_x - margin; x <= max_x + margin + 1e-9; x += p.search_step_m) {
@@ -150,9 +160,10 @@ RadiationFit fit_radiation_source(const std::vector<CountSample>& samples, const
       double d1 = bg_guess, b = bg_guess;
       for (int it = 0; it < 20; ++it) {
         double num_a = 0.0, num_b = 0.0;
-        for (std::size_t i = 0; i < ss.size(); ++i) {
-          const double bi = ss[i].duration_s * p.sensitivity_cps_per_usv_h;
-          const double mu = a[i] * d1 + bi * b + ss[i].duration_s * p.tube_background_cps;
+        for (std::size_t j = 0; j < counted.size(); ++j) {
+          const std::size_t i = counted[j];
+          const double bi = b_i[j];
+          const double mu = a[i] * d1 + bi * b + c_i[j];
           if (mu <= 0.0) continue;
           num_a += ss[i].counts * a[i] / mu;
           num_b += ss[i].counts * bi / mu;

@@ -191,3 +191,104 @@ TEST(Costmap, WindowedBuildEqualsTheWholeBuildInsideTheSeenPart) {
 }
 
 }  // namespace
+
+namespace {
+
+// Property: a costmap brought up to date in place (update_costmap over the window of the grid's state changes,
+// the traversability measurements and the zones added) equals a new build after every batch of changes —
+// beams that mark and clear cells, single cells forced either way, slope measurements and keep-out zones —
+// and a batch that changes no state leaves it as it was.
+RC_GTEST_PROP(Costmap, UpdatedInPlaceEqualsANewBuild, ()) {
+  nav::OccupancyGrid g(nav::grid_from_bounds(-3, -3, 3, 3, 0.05));
+  const nav::GridGeometry& geo = g.geometry();
+  nav::TraversabilityLayer t(geo);
+  std::vector<nav::Polygon> zones;
+  nav::CostmapParams p;
+  p.unknown_policy = *rc::gen::element(nav::UnknownPolicy::kLethal, nav::UnknownPolicy::kHighCost, nav::UnknownPolicy::kFree);
+  nav::Costmap c = nav::build_costmap(g, &t, zones, p);
+  const nav::ConeBeamModel model;
+  const int batches = *rc::gen::inRange(1, 6);
+  for (int b = 0; b < batches; ++b) {
+    nav::CellWindow layers;
+    const int n = *rc::gen::inRange(0, 30);
+    for (int k = 0; k < n; ++k) {
+      const int what = *rc::gen::inRange(0, 10);
+      const double x = *rc::gen::inRange(-300, 300) / 100.0, y = *rc::gen::inRange(-300, 300) / 100.0;
+      if (what < 6) {
+        nav::RangeBeam beam;
+        beam.sensor_x_m = x, beam.sensor_y_m = y;
+        beam.sensor_yaw_rad = *rc::gen::inRange(-314, 314) / 100.0;
+        beam.range_m = *rc::gen::inRange(5, 250) / 100.0;
+        beam.status = *rc::gen::element<uint8_t>(0, 4);
+        g.update(beam, model);
+      } else if (what < 8) {
+        const nav::CellXY cell = geo.cell_at(x, y);
+        g.add_log_odds(cell.cx, cell.cy, *rc::gen::element(-10.0, 10.0, 0.3));
+      } else if (what < 9) {
+        t.add_measurement(x, y, 0.4, *rc::gen::inRange(-40, 40) / 100.0, *rc::gen::inRange(-40, 40) / 100.0);
+        const nav::CellXY lo = geo.cell_at(x - 0.6, y - 0.6), hi = geo.cell_at(x + 0.6, y + 0.6);
+        layers.include(nav::CellWindow{lo.cx, lo.cy, hi.cx, hi.cy});
+      } else {
+        zones.push_back(nav::Polygon{{{x, y}, {x + 0.4, y}, {x + 0.2, y + 0.3}}});
+        for (const nav::PointXY& v : zones.back().vertices) {
+          const nav::CellXY cell = geo.cell_at(v.x_m, v.y_m);
+          layers.include(cell.cx, cell.cy);
+        }
+      }
+    }
+    nav::CellWindow changed = g.take_state_changes();
+    changed.include(layers);
+    nav::update_costmap(c, g, &t, zones, p, changed);
+    const nav::Costmap whole = nav::build_costmap(g, &t, zones, p);
+    int differ = 0;
+    for (int cy = 0; cy < geo.height_cells; ++cy)
+      for (int cx = 0; cx < geo.width_cells; ++cx) differ += whole.cost(cx, cy) != c.cost(cx, cy);
+    RC_ASSERT(differ == 0);
+    RC_ASSERT(g.take_state_changes().empty());  // taken: a new window starts empty
+  }
+}
+
+// Tests that the grid reports the window of the cells whose state changed: a log-odds change that leaves a
+// cell unknown is not a change; one that makes it occupied is, and so is its return to free.
+TEST(Costmap, TheGridReportsWhereItsStatesChanged) {
+  nav::OccupancyGrid g(nav::grid_from_bounds(-1, -1, 1, 1, 0.05));
+  g.add_log_odds(3, 4, 0.1);
+  EXPECT_TRUE(g.take_state_changes().empty());
+  g.add_log_odds(3, 4, 10.0);
+  g.add_log_odds(17, 9, -10.0);
+  const nav::CellWindow w = g.take_state_changes();
+  EXPECT_EQ(w.cx0, 3);
+  EXPECT_EQ(w.cy0, 4);
+  EXPECT_EQ(w.cx1, 17);
+  EXPECT_EQ(w.cy1, 9);
+  EXPECT_TRUE(g.take_state_changes().empty());
+  g.add_log_odds(3, 4, -20.0);
+  const nav::CellWindow v = g.take_state_changes();
+  EXPECT_EQ(v.cx0, 3);
+  EXPECT_EQ(v.cx1, 3);
+}
+
+}  // namespace
+
+namespace {
+
+// Property: the scanline mask equals point_in_polygon() at every cell centre, for random (also self-crossing)
+// polygons, vertices on cell centres' rows included.
+RC_GTEST_PROP(Costmap, PolygonMaskEqualsPointInPolygon, ()) {
+  const nav::GridGeometry g = nav::grid_from_bounds(-2, -2, 2, 2, 0.1);
+  nav::Polygon poly;
+  const int n = *rc::gen::inRange(0, 9);
+  for (int k = 0; k < n; ++k)
+    poly.vertices.push_back(nav::PointXY{*rc::gen::inRange(-25, 26) / 10.0 + 0.05 * *rc::gen::inRange(0, 2),
+                                         *rc::gen::inRange(-25, 26) / 10.0 + 0.05 * *rc::gen::inRange(0, 2)});
+  const bool everywhere = *rc::gen::arbitrary<bool>();
+  const std::vector<uint8_t> mask = nav::polygon_mask(g, poly, everywhere);
+  RC_ASSERT(mask.size() == g.cell_count());
+  for (int cy = 0; cy < g.height_cells; ++cy)
+    for (int cx = 0; cx < g.width_cells; ++cx) {
+      const bool want = n < 3 ? everywhere : nav::point_in_polygon(poly, g.center(cx, cy));
+      RC_ASSERT(bool(mask[g.index(cx, cy)]) == want);
+    }
+}
+
+}  // namespace

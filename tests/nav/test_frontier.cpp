@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <queue>
 #include <random>
 #include <vector>
 
@@ -308,6 +309,77 @@ TEST(Frontier, ExploresUnseenRoomsCompletely) {
       for (std::size_t j = i + 2; j < goals.size(); ++j)
         EXPECT_GT(std::hypot(goals[i].x_m - goals[j].x_m, goals[i].y_m - goals[j].y_m), 0.05) << "seed " << seed;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// A plain Dijkstra with a binary heap over the same graph as travel_costs (8 neighbours, no corner cutting,
+// steps into a cell of cost c cost len·(1 + w·c/252), blocked cells entered only while escaping from a
+// blocked start), as the reference the bucket queue must equal.
+std::vector<double> reference_travel(const nav::Costmap& cm, const CellXY& s, double w, uint8_t blocked) {
+  const GridGeometry& g = cm.geometry();
+  std::vector<double> dist(g.cell_count(), INFINITY);
+  std::vector<uint8_t> escape(g.cell_count(), 0);
+  using E = std::pair<double, size_t>;
+  std::priority_queue<E, std::vector<E>, std::greater<E>> open;
+  const size_t si = g.index(s.cx, s.cy);
+  dist[si] = 0;
+  escape[si] = cm.cost(s.cx, s.cy) >= blocked;
+  open.push({0, si});
+  const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  while (!open.empty()) {
+    const auto [d, i] = open.top();
+    open.pop();
+    if (d > dist[i]) continue;
+    const int cx = int(i % size_t(g.width_cells)), cy = int(i / size_t(g.width_cells));
+    const uint8_t limit = escape[i] ? nav::kCostLethal : blocked;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = cx + dx[k], ny = cy + dy[k];
+      const uint8_t c = cm.cost(nx, ny);
+      if (c >= limit || (k >= 4 && (cm.cost(nx, cy) >= limit || cm.cost(cx, ny) >= limit))) continue;
+      const double nd = d + (k < 4 ? 1.0 : std::sqrt(2.0)) * g.resolution_m * (1.0 + w * c / 252.0);
+      const size_t ni = g.index(nx, ny);
+      if (nd < dist[ni]) dist[ni] = nd, escape[ni] = c >= blocked, open.push({nd, ni});
+    }
+  }
+  for (size_t i = 0; i < dist.size(); ++i)
+    if (escape[i] && i != si) dist[i] = INFINITY;
+  return dist;
+}
+
+// Tests the travel-cost wavefront against the reference on random costmaps (walls, cost gradients, lethal
+// and blocked patches, a start inside a blocked patch, several cost weights): the same cells reachable, the
+// same costs to float precision.
+TEST(Frontier, TravelCostsEqualAPlainDijkstra) {
+  std::mt19937 rng(7);
+  int total_reachable = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const GridGeometry g = nav::make_grid(0, 0, 0.05, 20 + int(rng() % 60), 20 + int(rng() % 60));
+    nav::Costmap cm(g, 0);
+    std::uniform_int_distribution<int> cost(0, 254);
+    for (int cy = 0; cy < g.height_cells; ++cy)
+      for (int cx = 0; cx < g.width_cells; ++cx) {
+        const int r = int(rng() % 10);
+        cm.set_cost(cx, cy, uint8_t(r < 2 ? nav::kCostLethal : r < 3 ? nav::kCostInscribed : r < 6 ? 0 : cost(rng) % 253));
+      }
+    const CellXY s{int(rng() % unsigned(g.width_cells)), int(rng() % unsigned(g.height_cells))};
+    const double weights[4] = {0.0, 2.0, 10.0, 1000.0};
+    const double w = weights[trial % 4];
+    const uint8_t blocked = trial % 3 == 0 ? nav::kCostInscribed : uint8_t(200);
+    const std::vector<float> got = nav::travel_costs(cm, g.center(s.cx, s.cy), w, blocked);
+    const std::vector<double> want = reference_travel(cm, s, w, blocked);
+    int reachable = 0;
+    for (size_t i = 0; i < want.size(); ++i) {
+      ASSERT_EQ(std::isfinite(got[i]), std::isfinite(want[i])) << "trial " << trial << " cell " << i;
+      if (!std::isfinite(want[i])) continue;
+      ++reachable;
+      ASSERT_NEAR(got[i], want[i], 1e-5 * (1.0 + want[i])) << "trial " << trial << " cell " << i;
+    }
+    total_reachable += reachable;
+  }
+  EXPECT_GT(total_reachable, 10000);  // the graphs were not trivial
 }
 
 }  // namespace
