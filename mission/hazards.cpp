@@ -105,6 +105,7 @@ void HazardSurvey::rescale_gas(HazardKind kind, double f) {
   const int k = kind == HazardKind::kMethane ? 0 : 1;
   (k == 0 ? methane_ : co_).scale_values(f);
   for (survey::FieldSample& q : fit_samples_[k]) q.value *= f;
+  plume_cache_n_[k] = 0;  // its plume is refitted on the rescaled readings
 }
 
 void HazardSurvey::keep(int k, double t_s, double x, double y, double v) {
@@ -213,7 +214,41 @@ std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const 
       fp.sign = l.sign;
       fp.min_amplitude = l.min_excess;
       const survey::FieldFit f = survey::fit_field_source(fit_samples_[l.index], e.x_m, e.y_m, fp);
-      if (f.ok && (!where || where(f.x_m, f.y_m))) {
+      const bool bump_ok = f.ok && (!where || where(f.x_m, f.y_m));
+      // A gas is carried by the draught: the plume of a point source, fitted from where the bump (or the
+      // extremum) is, replaces the bump when it explains the readings better by the Bayesian information
+      // criterion (n ln(RSS/n) + k ln n: one more parameter must pay for itself).
+      survey::PlumeFit pf;
+      bool plume_better = false;
+      if (l.index <= 2 && p_.fit_plumes) {
+        const int k = l.index;
+        const double sx = bump_ok ? f.x_m : e.x_m, sy = bump_ok ? f.y_m : e.y_m;
+        const std::size_t n = fit_samples_[k].size();
+        if (plume_cache_n_[k] == 0 || n >= plume_cache_n_[k] + std::size_t(std::max(1, p_.plume_refit_samples)) ||
+            std::hypot(sx - plume_cache_x_[k], sy - plume_cache_y_[k]) > p_.plume_refit_move_m) {
+          plume_cache_[k] = survey::fit_plume_source(fit_samples_[k], sx, sy, p_.plume);
+          plume_cache_n_[k] = n;
+          plume_cache_x_[k] = sx;
+          plume_cache_y_[k] = sy;
+        }
+        pf = plume_cache_[k];
+        if (pf.ok && (!where || where(pf.x_m, pf.y_m))) {
+          const double n = pf.samples;
+          const double bic_plume = n * std::log(std::max(pf.rss, 1e-300) / n) + 6 * std::log(n);
+          const int nb = f.samples;
+          const double rss_bump = f.residual_std * f.residual_std * std::max(nb - 5, 1);
+          const double bic_bump = bump_ok && nb == pf.samples ? nb * std::log(std::max(rss_bump, 1e-300) / nb) + 5 * std::log(double(nb)) : INFINITY;
+          plume_better = bic_plume < bic_bump;
+        }
+      }
+      if (plume_better) {
+        h.x_m = pf.x_m;
+        h.y_m = pf.y_m;
+        h.peak = pf.peak;
+        h.uncertainty_m = pf.uncertainty_m;
+        note << "; plume fit: drift (" << pf.drift_x_per_m << ", " << pf.drift_y_per_m << ") 1/m (points downwind), strength "
+             << pf.strength << " " << l.unit << " over " << pf.background << ", " << pf.samples << " readings";
+      } else if (bump_ok) {
         h.x_m = f.x_m;
         h.y_m = f.y_m;
         h.peak = f.peak;

@@ -21,6 +21,7 @@
 
 #include "nav/grid.h"
 #include "survey/field_fit.h"
+#include "survey/plume_fit.h"
 #include "survey/kernel_map.h"
 #include "survey/radiation_fit.h"
 
@@ -82,6 +83,12 @@ struct HazardSurveyParams {
   int radiation_refit_samples = 15;
   bool fit_sources = true;                 ///< refine each field's extremum by survey::fit_field_source
   survey::FieldFitParams fit;              ///< (sign and min_amplitude are set per quantity)
+  /// Gases (methane, CO, H2S): also fit the plume of a point source in a draught (survey/plume_fit.h) and
+  /// report it when it explains the readings better than the bump (BIC).
+  bool fit_plumes = true;
+  survey::PlumeFitParams plume;
+  int plume_refit_samples = 20;            ///< a gas's plume is refitted when this many readings were kept since (-), ≥ 1
+  double plume_refit_move_m = 0.5;         ///< ... or when its start (the bump's centre) moved farther than this (m)
 };
 
 class HazardSurvey {
@@ -124,6 +131,11 @@ class HazardSurvey {
   void keep(int k, double t_s, double x, double y, double v);
   std::vector<survey::CountSample> counts_;
   mutable survey::RadiationFit radiation_cache_;
+  // The last plume fit per gas, the readings it had and where it started (refit when plume_refit_samples more
+  // arrived or the start moved by more than plume_refit_move_m).
+  mutable survey::PlumeFit plume_cache_[3];
+  mutable std::size_t plume_cache_n_[3] = {0, 0, 0};
+  mutable double plume_cache_x_[3] = {0, 0, 0}, plume_cache_y_[3] = {0, 0, 0};
   mutable std::size_t radiation_cache_n_ = 0;
   // Readings for the source fits, per field quantity (methane, co, h2s, oxygen, temperature).
   std::vector<survey::FieldSample> fit_samples_[5];
