@@ -96,6 +96,12 @@ mission::MissionParams mission_params_for(const sim::Scenario& sc) {
   mission::MissionParams p;
   p.nav = navigate_params_for(sc, {});
   p.nav.map = mission_map_geometry(sc, 0.05);
+  // A mission turns on the spot at every goal it is given (frontiers, samples, anomalies, home): its paths keep
+  // the footprint's circumscribed radius + 0.03 m clear of what the map shows, so that a turn on the spot
+  // anywhere on them is clear (navigate's radius, midway between the inscribed and circumscribed radii, let
+  // such a turn swing a corner into a block's edge). Narrower passages take the planner's tight fallback.
+  p.nav.planner.blocked_cost = std::max<uint8_t>(
+      1, nav::inflation_cost(p.nav.costmap, nav::circumscribed_radius_m(p.nav.costmap) + 0.03));
   p.spec = sc.mission;
   p.battery_capacity_ah = sc.vehicle.battery.capacity_ah;
   p.initial_state_of_charge = 1.0;
