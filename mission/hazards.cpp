@@ -215,30 +215,45 @@ std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const 
       fp.min_amplitude = l.min_excess;
       const survey::FieldFit f = survey::fit_field_source(fit_samples_[l.index], e.x_m, e.y_m, fp);
       const bool bump_ok = f.ok && (!where || where(f.x_m, f.y_m));
-      // A gas is carried by the draught: the plume of a point source, fitted from where the bump (or the
-      // extremum) is, replaces the bump when it explains the readings better by the Bayesian information
-      // criterion (n ln(RSS/n) + k ln n: one more parameter must pay for itself).
+      // A gas is carried by the draught: the plume of a point source, fitted around the same extremum, replaces
+      // the bump when it explains the same readings better by the Bayesian information criterion
+      // (n ln(RSS/n) + k ln n: one more parameter must pay for itself).
       survey::PlumeFit pf;
       bool plume_better = false;
       if (l.index <= 2 && p_.fit_plumes) {
         const int k = l.index;
-        const double sx = bump_ok ? f.x_m : e.x_m, sy = bump_ok ? f.y_m : e.y_m;
-        const std::size_t n = fit_samples_[k].size();
-        if (plume_cache_n_[k] == 0 || n >= plume_cache_n_[k] + std::size_t(std::max(1, p_.plume_refit_samples)) ||
-            std::hypot(sx - plume_cache_x_[k], sy - plume_cache_y_[k]) > p_.plume_refit_move_m) {
-          plume_cache_[k] = survey::fit_plume_source(fit_samples_[k], sx, sy, p_.plume);
-          plume_cache_n_[k] = n;
-          plume_cache_x_[k] = sx;
-          plume_cache_y_[k] = sy;
+        const std::size_t n_kept = fit_samples_[k].size();
+        if (plume_cache_n_[k] == 0 || n_kept >= plume_cache_n_[k] + std::size_t(std::max(1, p_.plume_refit_samples)) ||
+            std::hypot(e.x_m - plume_cache_x_[k], e.y_m - plume_cache_y_[k]) > p_.plume_refit_move_m) {
+          plume_cache_[k] = survey::fit_plume_source(fit_samples_[k], e.x_m, e.y_m, p_.plume);
+          plume_cache_n_[k] = n_kept;
+          plume_cache_x_[k] = e.x_m;
+          plume_cache_y_[k] = e.y_m;
         }
         pf = plume_cache_[k];
         if (pf.ok && (!where || where(pf.x_m, pf.y_m))) {
-          const double n = pf.samples;
-          const double bic_plume = n * std::log(std::max(pf.rss, 1e-300) / n) + 6 * std::log(n);
-          const int nb = f.samples;
-          const double rss_bump = f.residual_std * f.residual_std * std::max(nb - 5, 1);
-          const double bic_bump = bump_ok && nb == pf.samples ? nb * std::log(std::max(rss_bump, 1e-300) / nb) + 5 * std::log(double(nb)) : INFINITY;
-          plume_better = bic_plume < bic_bump;
+          if (!bump_ok) {
+            plume_better = true;
+          } else {
+            // Both models on the bump's readings (the plume may have been fitted some readings ago).
+            double rss_plume = 0, rss_bump = 0;
+            int n = 0;
+            for (const survey::FieldSample& q : fit_samples_[k]) {
+              if (!std::isfinite(q.value) || std::hypot(q.x_m - e.x_m, q.y_m - e.y_m) > fp.radius_m) continue;
+              const double rp = q.value - survey::plume_value(p_.plume, q.x_m, q.y_m, pf.x_m, pf.y_m, pf.strength,
+                                                              pf.background, pf.drift_x_per_m, pf.drift_y_per_m);
+              const double g = std::exp(-(std::pow(q.x_m - f.x_m, 2) + std::pow(q.y_m - f.y_m, 2)) / (2 * f.width_m * f.width_m));
+              const double rb = q.value - (f.background + f.amplitude * g);
+              rss_plume += rp * rp;
+              rss_bump += rb * rb;
+              ++n;
+            }
+            if (n > 6) {
+              const double bic_plume = n * std::log(std::max(rss_plume, 1e-300) / n) + 6 * std::log(double(n));
+              const double bic_bump = n * std::log(std::max(rss_bump, 1e-300) / n) + 5 * std::log(double(n));
+              plume_better = bic_plume < bic_bump;
+            }
+          }
         }
       }
       if (plume_better) {

@@ -182,3 +182,33 @@ TEST(HazardSurvey, AMethaneLayerReadTooLowIsFoundByItsRatioAndRescaled) {
 }
 
 }  // namespace
+
+namespace {
+
+// Tests that CO carried by a 2 cm/s draught along a drift (the steady planar plume, K₀ form, D 0.04 m²/s,
+// readings on two lanes 0.5 and 1.1 m beside the source, 1 ppm noise) is reported at the source by the plume
+// fit — its note says so — where the symmetric bump lies downwind; and that a round blob (the test above) keeps
+// the bump (its peak is the blob's).
+TEST(HazardSurvey, AGasInADraughtIsPlacedByThePlumeFit) {
+  mission::HazardSurveyParams p;
+  p.gas_delay_s = 0;
+  HazardSurvey s(area(), p);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double sx = 1.0, sy = -1.0, kappa = 0.02 / (2 * 0.04);  // U/(2D)
+  double t = 0;
+  for (const double y : {-0.5, 0.1})
+    for (double x = -5; x <= 5.001; x += 0.03, t += 0.1) {
+      s.add_pose(t, x, y);
+      const double r = std::max(0.05, std::hypot(x - sx, y - sy));
+      const double ppm = 40.0 * std::exp(kappa * (x - sx)) * std::cyl_bessel_k(0.0, kappa * r) + 0.5;
+      s.add_gas(t, NAN, ppm + n(rng), NAN);
+    }
+  const std::vector<mission::Hazard> hs = s.report();
+  const mission::Hazard* h = find(hs, HazardKind::kCo);
+  ASSERT_NE(h, nullptr);
+  EXPECT_LT(std::hypot(h->x_m - sx, h->y_m - sy), 0.3) << h->note;
+  EXPECT_NE(h->note.find("plume fit"), std::string::npos) << h->note;
+}
+
+}  // namespace
