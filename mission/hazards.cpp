@@ -242,8 +242,7 @@ std::vector<Hazard> HazardSurvey::report(const survey::CellFilter& where) const 
               if (!std::isfinite(q.value) || std::hypot(q.x_m - e.x_m, q.y_m - e.y_m) > fp.radius_m) continue;
               const double rp = q.value - survey::plume_value(p_.plume, q.x_m, q.y_m, pf.x_m, pf.y_m, pf.strength,
                                                               pf.background, pf.drift_x_per_m, pf.drift_y_per_m);
-              const double g = std::exp(-(std::pow(q.x_m - f.x_m, 2) + std::pow(q.y_m - f.y_m, 2)) / (2 * f.width_m * f.width_m));
-              const double rb = q.value - (f.background + f.amplitude * g);
+              const double rb = q.value - survey::field_value(f, q.x_m, q.y_m);
               rss_plume += rp * rp;
               rss_bump += rb * rb;
               ++n;

@@ -117,8 +117,12 @@ std::vector<float> travel_costs(const Costmap& costmap, const PointXY& start, do
   // distance lies in [k·res, (k+1)·res) cannot shorten each other's and are final, in any order, once the
   // buckets below k are done. The buckets form a ring as long as the longest step.
   const double step_max = step.back();
-  const long ring = long(std::ceil(step_max / res)) + 2;
-  std::vector<std::vector<uint32_t>> bucket(static_cast<size_t>(ring));
+  // A power of two at least as long as the longest step in buckets, + 2 (indexed by a mask).
+  size_t ring = 1;
+  while (ring < size_t(std::ceil(step_max / res)) + 2) ring <<= 1;
+  const size_t mask = ring - 1;
+  const double inv_res = 1.0 / res;
+  std::vector<std::vector<uint32_t>> bucket(ring);
   std::vector<uint8_t> done(g.cell_count(), 0);
   const uint32_t si = uint32_t(g.index(s.cx, s.cy));
   dist[si] = 0.0f;
@@ -128,7 +132,7 @@ std::vector<float> travel_costs(const Costmap& costmap, const PointXY& start, do
   static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   for (long k = 0; pending > 0; ++k) {
-    std::vector<uint32_t>& here = bucket[size_t(k % ring)];
+    std::vector<uint32_t>& here = bucket[size_t(k) & mask];
     while (!here.empty()) {
       const uint32_t i = here.back();
       here.pop_back();
@@ -155,8 +159,8 @@ std::vector<float> travel_costs(const Costmap& costmap, const PointXY& start, do
         if (nd < dist[ni]) {
           dist[ni] = nd;
           escape[ni] = c >= blocked_cost;
-          const long kb = std::max(k + 1, long(std::floor(double(nd) / res)));
-          bucket[size_t(kb % ring)].push_back(uint32_t(ni));
+          const long kb = std::max(k + 1, long(double(nd) * inv_res));  // nd ≥ 0: truncation is floor
+          bucket[size_t(kb) & mask].push_back(uint32_t(ni));
           ++pending;
         }
       }

@@ -39,6 +39,11 @@ double cost(const std::vector<FieldSample>& d, const Vec5& p) {
 
 }  // namespace
 
+double field_value(const FieldFit& f, double x, double y) {
+  const double dx = x - f.x_m, dy = y - f.y_m;
+  return f.background + f.amplitude * std::exp(-(dx * dx + dy * dy) / (2 * f.width_m * f.width_m));
+}
+
 FieldFit fit_field_source(const std::vector<FieldSample>& samples, double gx, double gy, const FieldFitParams& prm) {
   FieldFit f;
   std::vector<FieldSample> d;

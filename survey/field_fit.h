@@ -42,6 +42,9 @@ struct FieldFit {
   int iterations = 0;
 };
 
+/// The fitted field at (x, y): background + amplitude · exp(−r² / (2 width²)), r from the centre.
+double field_value(const FieldFit& fit, double x_m, double y_m);
+
 /// Fits around (guess_x_m, guess_y_m).
 FieldFit fit_field_source(const std::vector<FieldSample>& samples, double guess_x_m, double guess_y_m,
                           const FieldFitParams& params);
