@@ -25,6 +25,10 @@ SqliteLog::SqliteLog(const std::string& path) : path_(path) {
     db_ = nullptr;
     throw std::runtime_error(path + ": cannot create SQLite log: " + msg);
   }
+  // A reader (the user's viewer, a test polling the file) may hold a lock at the moment the log needs one —
+  // switching the journal mode at the start and at close() needs the file alone: wait for it, up to 5 s,
+  // rather than fail the run.
+  sqlite3_busy_timeout(db_, 5000);
   // WAL: a commit appends to the -wal file, and a reader (or the next open after a kill) sees exactly
   // the committed transactions. NORMAL syncs only at checkpoints; a killed process loses nothing that
   // was committed (the OS has it), only a power cut can lose the last transactions.
