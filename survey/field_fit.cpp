@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 
+#include "survey/fit_covariance.h"
+
 namespace survey {
 
 namespace {
@@ -101,25 +103,18 @@ FieldFit fit_field_source(const std::vector<FieldSample>& samples, double gx, do
   if (!converged || dof <= 0) return f;
   const double var = c / dof;
   // The covariance of the final point.
-  jtj.setZero();
-  Vec5 g;
-  for (const FieldSample& q : d) {
+  const auto cov = least_squares_covariance<5>(d, var, [&](const FieldSample& q, Vec5& g) {
     model(p, q.x_m, q.y_m, &g);
-    jtj += g * g.transpose();
-  }
-  Eigen::FullPivLU<Mat5> lu(jtj);
-  if (!lu.isInvertible()) return f;
-  const Mat5 cov = var * lu.inverse();
-  const Eigen::Matrix2d pos = cov.block<2, 2>(2, 2);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(0.5 * (pos + pos.transpose()));
-  const double sigma_a = std::sqrt(std::max(0.0, cov(1, 1)));
+  });
+  if (!cov) return f;
+  const double sigma_a = std::sqrt(std::max(0.0, (*cov)(1, 1)));
   f.x_m = p[2];
   f.y_m = p[3];
   f.background = p[0];
   f.amplitude = p[1];
   f.width_m = std::exp(p[4]);
   f.peak = p[0] + p[1];
-  f.uncertainty_m = std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+  f.uncertainty_m = position_sigma_radius_m(cov->block<2, 2>(2, 2));
   f.residual_std = std::sqrt(var);
   double nearest = INFINITY;
   for (const FieldSample& q : d) nearest = std::min(nearest, std::hypot(q.x_m - p[2], q.y_m - p[3]));

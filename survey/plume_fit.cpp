@@ -5,6 +5,8 @@
 
 #include <Eigen/Dense>
 
+#include "survey/fit_covariance.h"
+
 namespace survey {
 
 namespace {
@@ -156,17 +158,10 @@ PlumeFit fit_plume_source(const std::vector<FieldSample>& samples, double gx, do
   const int dof = f.samples - 6;
   if (!best_conv || dof <= 0 || !std::isfinite(best_c)) return f;
   const double var = best_c / dof;
-  Mat6 jtj = Mat6::Zero();
-  Vec6 g;
-  for (const FieldSample& q : d) {
+  const auto cov = least_squares_covariance<6>(d, var, [&](const FieldSample& q, Vec6& g) {
     model(prm, best, q.x_m, q.y_m, &g);
-    jtj += g * g.transpose();
-  }
-  Eigen::FullPivLU<Mat6> lu(jtj);
-  if (!lu.isInvertible()) return f;
-  const Mat6 cov = var * lu.inverse();
-  const Eigen::Matrix2d pos = cov.block<2, 2>(2, 2);
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(0.5 * (pos + pos.transpose()));
+  });
+  if (!cov) return f;
   f.x_m = best[2];
   f.y_m = best[3];
   f.background = best[0];
@@ -174,12 +169,12 @@ PlumeFit fit_plume_source(const std::vector<FieldSample>& samples, double gx, do
   f.drift_x_per_m = best[4];
   f.drift_y_per_m = best[5];
   f.peak = model(prm, best, best[2], best[3], nullptr);
-  f.uncertainty_m = std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+  f.uncertainty_m = position_sigma_radius_m(cov->block<2, 2>(2, 2));
   f.residual_std = std::sqrt(var);
   f.rss = best_c;
   double nearest = INFINITY;
   for (const FieldSample& q : d) nearest = std::min(nearest, std::hypot(q.x_m - best[2], q.y_m - best[3]));
-  const double sigma_ln_a = std::sqrt(std::max(0.0, cov(1, 1)));  // relative standard error of A
+  const double sigma_ln_a = std::sqrt(std::max(0.0, (*cov)(1, 1)));  // relative standard error of A
   f.ok = std::isfinite(f.uncertainty_m) && sigma_ln_a < 1.0 / 3.0 &&
          std::hypot(best[4], best[5]) < prm.max_drift_per_m * 0.999 && nearest <= prm.max_extrapolation_m;
   return f;

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "nav/param_check.h"
+#include "survey/fit_covariance.h"
 
 namespace survey {
 
@@ -230,8 +231,7 @@ RadiationFit fit_radiation_source(const std::vector<CountSample>& samples, const
     const Mat4 cov = lu.inverse();
     fit.sigma_x_m = std::sqrt(std::max(0.0, cov(0, 0)));
     fit.sigma_y_m = std::sqrt(std::max(0.0, cov(1, 1)));
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov.topLeftCorner<2, 2>());
-    fit.uncertainty_m = std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff()));
+    fit.uncertainty_m = position_sigma_radius_m(cov.topLeftCorner<2, 2>());
     fit.dose_sigma_rel = std::sqrt(std::max(0.0, cov(2, 2)));
   } else {
     fit.uncertainty_m = INFINITY;
