@@ -130,7 +130,11 @@ void SqliteLog::close() {
   const int rc = sqlite3_exec(db_, "COMMIT", nullptr, nullptr, &err);
   sqlite3_free(err);
   if (rc == SQLITE_OK) ++commits_;
-  // Checkpoints the WAL into the file and removes it; a failure leaves a valid WAL database.
+  // Every committed row into the .sqlite itself, so that the file alone (as a user copies it) is the whole
+  // log: TRUNCATE waits (busy timeout) for a viewer's read transaction to end. Then back to a rollback
+  // journal, which removes the -wal; that needs the file alone and fails while a viewer still has it open,
+  // harmlessly: the WAL is empty by then. A failure of both leaves a valid WAL database.
+  sqlite3_exec(db_, "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
   sqlite3_exec(db_, "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
   sqlite3_close(db_);
   db_ = nullptr;

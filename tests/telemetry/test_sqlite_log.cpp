@@ -7,9 +7,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <thread>
 
 namespace {
 
@@ -114,6 +117,56 @@ TEST(SqliteLog, KilledWriterKeepsCommittedRows) {
   EXPECT_EQ(query_text(path, "PRAGMA integrity_check"), "ok");
   EXPECT_EQ(query_double(path, "SELECT COUNT(*) FROM samples", SQLITE_OPEN_READWRITE), 30000);
   EXPECT_EQ(query_double(path, "SELECT MAX(t_s) FROM samples", SQLITE_OPEN_READWRITE), 29999 * 0.02);
+}
+
+// A viewer (a user's sqlite3 shell, a dashboard, a test polling the file) reads the log while the run writes
+// it: it opens the file as soon as it exists and reads in short transactions, again and again. The run must
+// neither fail (switching to WAL at the start needs the file alone for a moment: the log waits for the
+// reader's lock instead of giving up) nor end with rows only in the -wal file (a user who copies the
+// .sqlite alone would lose them: close() checkpoints the WAL into the file, waiting for readers).
+// Measured on this test: without sqlite3_busy_timeout 35 of the 60 constructions failed with "database is
+// locked"; without the TRUNCATE checkpoint 54 of the 60 copied files lacked rows.
+TEST(SqliteLog, AViewerReadingDuringTheRunNeitherFailsItNorKeepsRowsInTheWal) {
+  const std::string path = ::testing::TempDir() + "/georover_log_viewer.sqlite";
+  const std::string copy = ::testing::TempDir() + "/georover_log_viewer_copy.sqlite";
+  int failed = 0, incomplete = 0;
+  const int runs = 60, rows = 200;
+  for (int run = 0; run < runs; ++run) {
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
+    std::atomic<bool> stop{false};
+    std::thread viewer([&] {
+      while (!stop && !std::filesystem::exists(path)) std::this_thread::yield();
+      while (!stop) {
+        sqlite3* db = nullptr;
+        if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+          sqlite3_exec(db, "BEGIN; SELECT COUNT(*) FROM sqlite_master;", nullptr, nullptr, nullptr);
+          std::this_thread::sleep_for(std::chrono::microseconds(200));
+          sqlite3_exec(db, "COMMIT", nullptr, nullptr, nullptr);
+        }
+        sqlite3_close(db);
+      }
+    });
+    try {
+      telemetry::SqliteLog log(path);
+      const int t = log.create_table("samples", {{"t_s", "REAL"}});
+      for (int k = 0; k < rows; ++k) {
+        const double v = k;
+        log.insert(t, &v, 1);
+      }
+      log.close();
+    } catch (const std::exception& e) {
+      ++failed;
+      ADD_FAILURE() << "run " << run << ": " << e.what();
+    }
+    stop = true;
+    viewer.join();
+    // The .sqlite alone, as a user copies it.
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(copy + suffix);
+    std::filesystem::copy_file(path, copy);
+    if (query_double(copy, "SELECT COUNT(*) FROM samples") != rows) ++incomplete;
+  }
+  EXPECT_EQ(failed, 0);
+  EXPECT_EQ(incomplete, 0) << "of " << runs << " copies of the .sqlite alone lacked rows";
 }
 
 }  // namespace
