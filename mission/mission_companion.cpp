@@ -775,12 +775,14 @@ void MissionCompanion::decide(double t_s) {
     if (home_since_s_ < 0) {
       home_since_s_ = t_s;
       nav_->set_paused(true);
+      nav_->set_relocalise_every_sweep(true);
       log_action(t_s, fmt("at home by the estimate (%.2f m): standing %.0f s to let the localisation settle", home_d,
                           p_.home_settle_s));
     }
   } else if (home_since_s_ >= 0 && task_ == Task::kNone && !home_stopped_short_) {
     home_since_s_ = -1;
     nav_->set_paused(false);
+    nav_->set_relocalise_every_sweep(false);
   }
   in.home_settled = home_since_s_ >= 0 && t_s - home_since_s_ >= p_.home_settle_s;
   in.home_goal_reached = home_goal_reached_;
@@ -993,6 +995,7 @@ void MissionCompanion::act(const Command& c, double t_s) {
           if (home_since_s_ >= 0) {
             home_since_s_ = -1;
             nav_->set_paused(false);
+            nav_->set_relocalise_every_sweep(false);
           }
           go_home(t_s, fmt("home is %.2f m away: try again", d));
         }

@@ -177,6 +177,7 @@ std::string validate(const NavigateParams& p) {
       {"anchor_drift_floor_m", p.anchor_drift_floor_m, 1e-3, 100},
       {"anchor_drift_per_m", p.anchor_drift_per_m, 0, 10},
       {"anchor_corridor_max_m", p.anchor_corridor_max_m, 0, 100},
+      {"anchor_standing_sweeps", double(p.anchor_standing_sweeps), 1, 100},
   });
   if (!e.empty()) return e;
   if (!(p.map.width_cells >= 1 && p.map.height_cells >= 1 && p.map.resolution_m > 0 && std::isfinite(p.map.origin_x_m) &&
@@ -516,9 +517,14 @@ CellWindow NavigateCompanion::grid_work_window(int& occupied) const {
   return w;
 }
 
+void NavigateCompanion::set_relocalise_every_sweep(bool on) {
+  relocalise_every_sweep_ = on;
+  if (!on) standing_sweeps_B_.clear();
+}
+
 void NavigateCompanion::capture_anchor() {
   anchor_taken_ = true;
-  anchor_travel_m_ = travelled_m_;
+  anchor_travel_m_ = anchor_capture_travel_m_ = travelled_m_;
   const GridGeometry& g = grid_.geometry();
   int occupied = 0;
   const CellWindow w = grid_work_window(occupied);
@@ -549,7 +555,7 @@ bool NavigateCompanion::try_anchor() {
   const Pose2d prior = pose();
   if (std::hypot(prior.x_m - p_.start.x_m, prior.y_m - p_.start.y_m) > p_.anchor_radius_m) return false;
   const double since = travelled_m_ - anchor_travel_m_;
-  if (since < (anchor_fixes_ ? p_.anchor_retry_travel_m : p_.anchor_min_travel_m)) return false;
+  if (!relocalise_every_sweep_ && since < (anchor_fixes_ ? p_.anchor_retry_travel_m : p_.anchor_min_travel_m)) return false;
   const double c = std::cos(prior.yaw_rad), s = std::sin(prior.yaw_rad);
   std::vector<Eigen::Vector2d> pts_B;
   pts_B.reserve(sweep_W_.size());
@@ -559,7 +565,15 @@ bool NavigateCompanion::try_anchor() {
   }
   ++anchor_tries_;
   RelocaliseParams rp = p_.anchor;
-  rp.search_xy_m = std::clamp(p_.anchor_drift_floor_m + p_.anchor_drift_per_m * since, rp.step_xy_m, p_.anchor.search_xy_m);
+  double drift_since = since;
+  if (relocalise_every_sweep_) {
+    standing_sweeps_B_.push_back(pts_B);
+    while (int(standing_sweeps_B_.size()) > p_.anchor_standing_sweeps) standing_sweeps_B_.pop_front();
+    pts_B.clear();
+    for (const auto& sweep : standing_sweeps_B_) pts_B.insert(pts_B.end(), sweep.begin(), sweep.end());
+    drift_since = travelled_m_ - anchor_capture_travel_m_;
+  }
+  rp.search_xy_m = std::clamp(p_.anchor_drift_floor_m + p_.anchor_drift_per_m * drift_since, rp.step_xy_m, p_.anchor.search_xy_m);
   const RelocaliseResult r = relocalise_scan(*anchor_, pts_B, prior, rp);
   const ScanMatchResult& m = r.match;
   if (m.status != ScanMatchStatus::kOk && m.status != ScanMatchStatus::kDegenerate) return false;

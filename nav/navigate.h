@@ -166,6 +166,8 @@ struct NavigateParams {
   double anchor_drift_per_m = 0.05;          ///< (m per m driven), ≥ 0
   /// A corridor's fit (degenerate along it) corrects across it by at most this, else it is refused (m), ≥ 0.
   double anchor_corridor_max_m = 1.0;
+  /// Sweeps matched together by set_relocalise_every_sweep (≥ 1).
+  int anchor_standing_sweeps = 3;
   RelocaliseParams anchor;
   // Executive.
   double costmap_period_s = 0.5;       ///< costmap rebuild period (s)
@@ -229,6 +231,13 @@ class NavigateCompanion : public companion::Companion {
   /// resuming it plans again from where it stands.
   void set_paused(bool paused);
   bool paused() const { return paused_; }
+  /// For a rover standing at home (paused), whose sweeps there see what the start's map saw from where it was
+  /// drawn: while set, every sweep taken within anchor_radius_m of the start is matched against the start's
+  /// map whatever the rover drove since the last fix, together with the rover's last anchor_standing_sweeps
+  /// sweeps since it was set (it stands: their points agree, and one sweep of a cone scanner often sees a
+  /// single wall), in a window for the whole way driven since the start's map was kept (an earlier fix may
+  /// have been wrong along a wall it could not see the end of). Clearing it forgets those sweeps.
+  void set_relocalise_every_sweep(bool on);
   ~NavigateCompanion() override;
 
   void advance(double t_s) override;
@@ -400,6 +409,9 @@ class NavigateCompanion : public companion::Companion {
   double travelled_m_ = 0, anchor_travel_m_ = 0;
   Pose2d travel_last_;
   int anchor_tries_ = 0, anchor_fixes_ = 0;
+  bool relocalise_every_sweep_ = false;
+  std::deque<std::vector<Eigen::Vector2d>> standing_sweeps_B_;  ///< while relocalise_every_sweep_ (body frame)
+  double anchor_capture_travel_m_ = 0;
   std::array<int, 4> match_status_{};
   uint64_t points_mapped_ = 0, points_dropped_ = 0;
   int safety_stops_ = 0;

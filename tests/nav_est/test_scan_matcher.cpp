@@ -233,6 +233,48 @@ TEST(Relocalise, RefusesAmbiguousFitsAndKeepsOnlyTheAcrossPartOfACorridor) {
   EXPECT_FALSE(rc.ambiguous);
 }
 
+// Tests why a rover standing at home matches several of its sweeps together against the start's map
+// (NavigateCompanion::set_relocalise_every_sweep): at the dead end of a drift, 1 m short of the end wall with
+// a 2 m ranger, one sweep sees the side walls only (65–90° off the heading: a corridor), the next the end
+// wall only (within 35° of it: a wall to slide along); the prior is 1.0 m off along the drift and 0.3 m
+// across. The start's map is what a start 1.5 m from the end saw (the corners beyond its range missing).
+// Each sweep alone leaves one direction open (refused, or a corridor's across-part only); together they fix
+// the pose.
+TEST(Relocalise, SweepsTakenStandingTogetherFixWhatEachLeavesOpen) {
+  const std::vector<Segment> real = {{-1, -1.5, 20, -1.5}, {-1, 1.5, 20, 1.5}, {-1, -1.5, -1, 1.5}};
+  // What the start (0.5, 0) saw within 2 m: the end wall for |y| ≤ 1.32, the side walls for x ≤ 1.82.
+  const std::vector<Segment> seen = {{-0.82, -1.5, 1.82, -1.5}, {-0.82, 1.5, 1.82, 1.5}, {-1, -1.32, -1, 1.32}};
+  const LikelihoodField field(grid_of(seen, -2.0, -2.5, 3.0, 2.5), 0.5);
+  const Pose2d truth{0.0, 0.4, M_PI};  // facing the end wall, 1.0 m from it
+  const auto all = sweep(real, truth, 2.0, 2.0, 0.01, 11);
+  std::vector<Eigen::Vector2d> sides, ahead;  // (body frame: x ahead, y left)
+  for (const auto& q : all) {
+    const double off_deg = std::abs(std::atan2(q.y(), q.x())) * 180 / M_PI;
+    if (off_deg >= 65 && off_deg <= 90) sides.push_back(q);
+    if (off_deg <= 35) ahead.push_back(q);
+  }
+  ASSERT_GT(sides.size(), 20u);
+  ASSERT_GT(ahead.size(), 20u);
+  const Pose2d prior{truth.x_m + 1.0, truth.y_m - 0.3, truth.yaw_rad + 0.03};
+  nav::RelocaliseParams rp;
+  rp.search_xy_m = 1.5;
+  const auto fixed = [&](const nav::RelocaliseResult& r) {
+    return r.match.status == ScanMatchStatus::kOk && std::hypot(r.match.pose.x_m - truth.x_m, r.match.pose.y_m - truth.y_m) < 0.05;
+  };
+  const auto r_sides = nav::relocalise_scan(field, sides, prior, rp);
+  const auto r_ahead = nav::relocalise_scan(field, ahead, prior, rp);
+  EXPECT_FALSE(fixed(r_sides)) << nav::to_string(r_sides.match.status) << " " << r_sides.match.pose.x_m << " " << r_sides.match.pose.y_m;
+  EXPECT_NE(r_sides.match.status, ScanMatchStatus::kOk);
+  EXPECT_NE(r_ahead.match.status, ScanMatchStatus::kOk);
+  EXPECT_FALSE(fixed(r_ahead)) << nav::to_string(r_ahead.match.status) << " " << r_ahead.match.pose.x_m << " " << r_ahead.match.pose.y_m;
+  std::vector<Eigen::Vector2d> both = sides;
+  both.insert(both.end(), ahead.begin(), ahead.end());
+  const auto rb = nav::relocalise_scan(field, both, prior, rp);
+  EXPECT_TRUE(fixed(rb)) << nav::to_string(rb.match.status) << " " << rb.match.pose.x_m << " " << rb.match.pose.y_m
+                         << " rivals " << rb.rivals;
+  EXPECT_NEAR(rb.match.pose.yaw_rad, truth.yaw_rad, 0.03);
+}
+
 // Tests that a bad RelocaliseParams value is refused with its name, and too few points give kTooFewPoints.
 TEST(Relocalise, RejectsBadParamsAndTooFewPoints) {
   const auto walls = room();
