@@ -227,6 +227,8 @@ Command Executive::step(const Inputs& in) {
         why.str("");
         why << "investigation budget " << p_.investigate_budget_s << " s spent (uncertainty " << in.source_uncertainty_m << " m)";
         go(State::kExplore, in, why.str());
+      } else if (in.investigation_exhausted) {
+        go(State::kExplore, in, "no point around the anomaly is reachable in the map yet: explore on");
       } else if (in.sample_point_here) {
         resume_ = State::kInvestigate;
         sample_started_s_ = in.t_s;

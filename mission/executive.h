@@ -94,6 +94,9 @@ struct Inputs {
   bool goal_reached = false;         ///< the current goal was reached in this step
   /// INVESTIGATE: the current source estimate's 1σ radius (m); inf while there is none.
   double source_uncertainty_m = 1e9;
+  /// INVESTIGATE: no point of any ring around the anomaly is reachable in the rover's map (it lies beyond what
+  /// has been explored): standing out the budget would learn nothing, exploring on may open the way.
+  bool investigation_exhausted = false;
   /// An anomaly the survey sees but has not located well (below any warning level, e.g. a hot spot of a few
   /// degrees): its one-line description (empty: none) and where it seems to be. EXPLORE investigates it as it
   /// does a warning.

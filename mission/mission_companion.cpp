@@ -557,6 +557,7 @@ void MissionCompanion::start_investigation(double t_s) {
     inv_centre_ = nav::PointXY{h.x_m, h.y_m};
     investigated_.push_back(Investigated{h.kind, h.x_m, h.y_m});
     inv_ring_ = 0;
+    inv_exhausted_ = false;
     inv_points_.clear();
     std::ostringstream s;
     s << "investigate the " << to_string(inv_kind_) << " anomaly around (" << h.x_m << ", " << h.y_m << ")";
@@ -581,6 +582,7 @@ void MissionCompanion::start_investigation(double t_s) {
   inv_centre_ = nav::PointXY{x, y};
   investigated_.push_back(Investigated{inv_kind_, x, y});
   inv_ring_ = 0;
+  inv_exhausted_ = false;
   inv_points_.clear();
   refresh_report();
   std::ostringstream s;
@@ -607,7 +609,11 @@ void MissionCompanion::next_investigation_point(double t_s) {
         return;
       }
     }
-    if (inv_ring_ >= 3) return;  // the executive's budget ends it
+    if (inv_ring_ >= 3) {
+      // Every ring point visited or out of the planner's reach: the executive explores on.
+      inv_exhausted_ = true;
+      return;
+    }
     ++inv_ring_;
     const double rad = p_.investigate_ring_m * (0.5 + 0.5 * inv_ring_);
     const int n = p_.investigate_ring_points + 2 * (inv_ring_ - 1);
@@ -762,6 +768,7 @@ void MissionCompanion::decide(double t_s) {
   in.goal_reached = goal_reached_;
   goal_failed_ = goal_reached_ = false;
   in.source_uncertainty_m = exec_.state() == State::kInvestigate ? source_uncertainty_m() : kInf;
+  in.investigation_exhausted = exec_.state() == State::kInvestigate && task_ == Task::kNone && inv_exhausted_;
   in.sample_point_here = false;
   if (task_ == Task::kSample && task_sample_ >= 0) {
     const SampleRecord& s = samples_[size_t(task_sample_)];

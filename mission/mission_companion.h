@@ -267,6 +267,7 @@ class MissionCompanion : public companion::Companion {
   nav::PointXY inv_centre_;
   std::vector<nav::PointXY> inv_points_;
   int inv_ring_ = 0;
+  bool inv_exhausted_ = false;  ///< no ring point left to drive to
   struct Investigated {
     HazardKind kind;
     double x_m, y_m;

@@ -96,7 +96,17 @@ NavigateParams navigate_defaults() {
   // Sliding in skid turns: a little even on level ground (the map matches take it back), and the slope's
   // share from a smaller tilt than the filter's default dead band (the rover corrects against its map).
   p.ekf.slide_noise_per_scrub = 0.1;
-  p.ekf.tilt_deadband = 0.005;
+  // The slide of a slow skid turn saturates on gentle slopes (docs/estimation.md §1, *Sliding in skid turns*):
+  // the saturating law, its direction as measured, and the tilt from steady driving only, turned with the
+  // heading through a turn — with it the tilt on level ground stays below the 0.01 dead band (99th percentile
+  // 0.009 on gallery_loop), so the steep onset of the law does not slide the rover there.
+  p.ekf.slide_saturation_per_scrub = 0.8;
+  p.ekf.slide_knee_slope = 0.027;
+  p.ekf.slide_tail_per_scrub_per_slope = 0.5;
+  p.ekf.slide_turn_angle_rad = 0.9;
+  p.ekf.tilt_steady_yaw_rate_radps = 0.15;
+  p.ekf.tilt_steady_accel_mps2 = 0.05;
+  p.ekf.tilt_deadband = 0.01;
   p.matcher.estimate_yaw = false;
   p.matcher.normal_radius_m = 0.35;
   p.match_position_only = true;

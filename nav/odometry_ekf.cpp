@@ -64,6 +64,11 @@ std::string validate(const EkfParams& p) {
       {"tilt_filter_s", p.tilt_filter_s, 0, 100},
       {"tilt_deadband", p.tilt_deadband, 0, 1},
       {"slide_turn_angle_rad", p.slide_turn_angle_rad, -1.6, 1.6},
+      {"slide_saturation_per_scrub", p.slide_saturation_per_scrub, 0, 100},
+      {"slide_knee_slope", p.slide_knee_slope, 1e-4, 10},
+      {"slide_tail_per_scrub_per_slope", p.slide_tail_per_scrub_per_slope, 0, 1000},
+      {"tilt_steady_yaw_rate_radps", p.tilt_steady_yaw_rate_radps, 0, 100},
+      {"tilt_steady_accel_mps2", p.tilt_steady_accel_mps2, 1e-4, 100},
       {"gyro_noise_radps", p.gyro_noise_radps, 1e-6, 10},
       {"bias_random_walk_radps_per_sqrt_s", p.bias_random_walk_radps_per_sqrt_s, 0, 1},
       {"initial_bias_radps", p.initial_bias_radps, -1, 1},
@@ -265,17 +270,34 @@ bool OdometryEkf::predict(const OdometryInput& in) {
       const double v = dsx / in.dt_s, w = dpsi / in.dt_s;
       const Eigen::Vector3d f(in.accel_mps2[0], in.accel_mps2[1] - v * w, in.accel_mps2[2]);
       const double u = params_.tilt_filter_s > 0 ? std::min(1.0, in.dt_s / params_.tilt_filter_s) : 1.0;
-      accel_lp_ = accel_lp_valid_ ? Eigen::Vector3d(accel_lp_ + u * (f - accel_lp_)) : f;
+      if (params_.tilt_steady_yaw_rate_radps > 0) {
+        const Eigen::Vector3d f_W(cp * f.x() - sp * f.y(), sp * f.x() + cp * f.y(), f.z());
+        // The speed from the robot's measured wheel speeds (low-passed on the board: the increments of a
+        // coarse encoder step by a count's worth from one telemetry frame to the next at a steady speed).
+        const double speed = 0.5 * R * (in.wheel_speed_radps[0] + in.wheel_speed_radps[1]);
+        const bool steady = std::abs(w) < params_.tilt_steady_yaw_rate_radps && finite(speed) &&
+                            std::abs(speed - speed_prev_mps_) < params_.tilt_steady_accel_mps2 * in.dt_s;
+        if (finite(speed)) speed_prev_mps_ = speed;
+        if (!accel_lp_valid_) accel_world_lp_ = f_W;
+        else if (steady) accel_world_lp_ += u * (f_W - accel_world_lp_);
+        accel_lp_ = Eigen::Vector3d(cp * accel_world_lp_.x() + sp * accel_world_lp_.y(),
+                                    -sp * accel_world_lp_.x() + cp * accel_world_lp_.y(), accel_world_lp_.z());
+      } else {
+        accel_lp_ = accel_lp_valid_ ? Eigen::Vector3d(accel_lp_ + u * (f - accel_lp_)) : f;
+      }
       accel_lp_valid_ = true;
     }
     double tan_tilt = 0;
     if (accel_lp_valid_ && accel_lp_.z() > 0.1) {
       const double fh = std::hypot(accel_lp_.x(), accel_lp_.y());
       tan_tilt = std::clamp(fh / accel_lp_.z() - params_.tilt_deadband, 0.0, 1.0);
-      const double kenv = params_.slide_per_scrub_per_slope;
-      if (fh > 1e-6 && kenv > 0) {
+      double per_scrub = params_.slide_per_scrub_per_slope * tan_tilt;
+      if (params_.slide_saturation_per_scrub > 0)
+        per_scrub = std::max(per_scrub, params_.slide_saturation_per_scrub * (1.0 - std::exp(-tan_tilt / params_.slide_knee_slope)) +
+                                            params_.slide_tail_per_scrub_per_slope * tan_tilt);
+      if (fh > 1e-6 && per_scrub > 0) {
         // The specific force's ground-plane part points uphill (body frame); the slide goes the other way.
-        const double k = kenv * tan_tilt * scrub * turn_seen / fh;
+        const double k = per_scrub * scrub * turn_seen / fh;
         const double aenv = params_.slide_turn_angle_rad;
         const double turn = dpsi > 0 ? -aenv : (dpsi < 0 ? aenv : 0.0);
         const double ct = std::cos(turn), st = std::sin(turn);

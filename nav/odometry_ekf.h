@@ -94,12 +94,28 @@ struct EkfParams {
   /// with the gyro, none while it sees the body turn slower than 3 gyro_noise_radps, so that wheels pulsing
   /// back and forth under a standing body (the hill hold on a slope) slide it nowhere.
   double slide_per_scrub_per_slope = 6;
+  /// With slide_saturation_per_scrub > 0 the mean slide per metre of scrub is instead
+  ///   max(slide_per_scrub_per_slope · t, S · (1 − exp(−t / slide_knee_slope)) + slide_tail_per_scrub_per_slope · t),
+  /// t = tan θ less the dead band, S = slide_saturation_per_scrub: a slow skid turn on a gentle slope already
+  /// slides nearly as far as on a steep one (the contacts' friction is used up by the scrub; measured on the
+  /// simulator: docs/estimation.md §1, *Sliding in skid turns*). 0: the linear law alone.
+  double slide_saturation_per_scrub = 0.0;      ///< S (m per m of scrub), ≥ 0
+  double slide_knee_slope = 0.027;              ///< (-), > 0
+  double slide_tail_per_scrub_per_slope = 0.5;  ///< (m per m of scrub per unit tan θ), ≥ 0
   /// ... turned from downhill against the direction of the turn by this angle (rad): a skid turn to the
   /// left slides down and to the right of the fall line, and the other way.
   double slide_turn_angle_rad = 0.35;
   /// The tilt comes from the accelerometer low-passed with this time constant (s), so that the rover's own
   /// accelerations and vibration do not look like a slope.
   double tilt_filter_s = 1.0;
+  /// > 0: the low-pass runs on the specific force turned into the (yaw-only) world frame, and only while the
+  /// rover drives steadily — turning slower than this (rad/s) and its speed changing by less than
+  /// tilt_steady_accel_mps2 — and the tilt used in a turn is that estimate turned back into the body. The
+  /// ground's slope does not turn with the rover; what a turn adds to the accelerometer (the braking before
+  /// it, the angular acceleration at an IMU off the centre of rotation) does not make a slope. 0: the
+  /// body-frame low-pass of every reading.
+  double tilt_steady_yaw_rate_radps = 0.0;
+  double tilt_steady_accel_mps2 = 0.05;         ///< (m/s²), > 0
   /// tan θ below this counts as level, above it counts less by it (-): an accelerometer's bias and what is
   /// left of the rover's own acceleration do not make a slide on level ground.
   double tilt_deadband = 0.02;
@@ -167,6 +183,11 @@ class OdometryEkf {
   double yaw_rad() const { return x_(2); }  ///< accumulates (not wrapped)
   double gyro_bias_radps() const;
   double chi() const;
+  /// The ground's uphill gradient in the body frame as the slide model uses it (tan of the tilt along x and
+  /// y, before the dead band); zero before the first accelerometer reading.
+  Eigen::Vector2d ground_slope_B() const {
+    return accel_lp_valid_ && accel_lp_.z() > 0.1 ? Eigen::Vector2d(accel_lp_.head<2>() / accel_lp_.z()) : Eigen::Vector2d::Zero();
+  }
   /// True when the last input was classified as standing still (zero-velocity update applied).
   bool standing_still() const { return still_; }
   /// Number of states in use: 3 (pose) + bias + χ as the variant says.
@@ -192,6 +213,8 @@ class OdometryEkf {
   int accel_head_ = 0;
   bool still_ = false;
   Eigen::Vector3d accel_lp_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d accel_world_lp_ = Eigen::Vector3d::Zero();  ///< with tilt_steady_yaw_rate_radps > 0
+  double speed_prev_mps_ = 0;
   bool accel_lp_valid_ = false;
 };
 

@@ -84,6 +84,20 @@ TEST(Executive, AnInvestigationEndsWhenItsBudgetIsSpent) {
   EXPECT_NE(ex.decisions().back().reason.find("budget"), std::string::npos);
 }
 
+// Tests that an investigation whose every ring point is out of the planner's reach (the anomaly lies beyond the
+// explored map) ends at once and exploration goes on, rather than standing out the budget (mine_mission
+// seed 3 stood 540 s of its 780 s at the chamber's mouth, three anomalies in turn, and ended at coverage 0.59).
+TEST(Executive, AnInvestigationWithNothingReachableEndsAtOnce) {
+  Executive ex = started();
+  Inputs in = at(10, 3, 3);
+  in.readings.dose_usv_h = 7;
+  EXPECT_EQ(ex.step(in).state, State::kInvestigate);
+  in.t_s = 11;
+  in.investigation_exhausted = true;
+  EXPECT_EQ(ex.step(in).state, State::kExplore);
+  EXPECT_NE(ex.decisions().back().reason.find("reachable"), std::string::npos);
+}
+
 // Tests that every alarm level makes a keep-out zone, that methane at its alarm level withdraws the rover home
 // (an explosive atmosphere) and that the other alarms — a dose rate above the keep-out level, low oxygen, CO,
 // H2S — leave it out there (investigating: the reading is above its warning level too) around the zone (a mission ended at 41 % coverage on an unseen pillar working when a

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "core/kinematics.h"
+#include "nav/navigate.h"
 #include "sim/ground.h"
 #include "sim/speed_loop.h"
 #include "sim/vehicle.h"
@@ -76,6 +77,53 @@ TEST(OdometryEkf, HillHoldPulsesOnASlopeDoNotSlideTheEstimate) {
     ekf.predict(in);
   }
   EXPECT_LT(std::hypot(ekf.x_m() - 2.0, ekf.y_m() - 3.0), 0.05) << ekf.x_m() << ", " << ekf.y_m();
+}
+
+// Tests that with tilt_steady_yaw_rate_radps the slope estimate is the ground's, not the turn's: the rover
+// stands nose up a 2 % grade, drives up it, brakes and turns a quarter left on the spot while the accelerometer
+// sees what a turn adds (the braking before it, ±0.6 m/s² of angular acceleration at an IMU off the centre); afterwards the uphill
+// gradient lies to its right (−y in the body) at 0.02. The body-frame low-pass of every reading (the old
+// filter) is thrown off by the turn's accelerations instead.
+TEST(OdometryEkf, TheSlopeEstimateTurnsWithTheHeadingAndIgnoresTheTurnsAccelerations) {
+  const double g = 9.80665, grade = 0.02, count_rad = 2 * M_PI / 180;
+  for (const bool world : {true, false}) {
+    EkfParams p = params_for(EkfVariant::wheels_gyro_slip());
+    p.tilt_steady_yaw_rate_radps = world ? 0.15 : 0.0;
+    OdometryEkf ekf(p);
+    double yaw = 0, worst_level_error = 0;
+    const auto step = [&](double wl, double wr, double omega, const Eigen::Vector2d& extra_B) {
+      OdometryInput in;
+      in.dt_s = 0.05;
+      in.wheel_delta_rad = {std::round(wl * in.dt_s / count_rad) * count_rad, std::round(wr * in.dt_s / count_rad) * count_rad};
+      in.wheel_speed_radps = {wl, wr};
+      in.gyro_z_radps = omega;
+      yaw += omega * in.dt_s;
+      // Gravity's share in the body frame: uphill is world +x.
+      const Eigen::Vector2d up_B(std::cos(yaw) * grade * g, -std::sin(yaw) * grade * g);
+      in.accel_mps2 = {up_B.x() + extra_B.x(), up_B.y() + extra_B.y(), g};
+      ekf.predict(in);
+      const Eigen::Vector2d want(std::cos(yaw) * grade, -std::sin(yaw) * grade);
+      worst_level_error = std::max(worst_level_error, (ekf.ground_slope_B() - want).norm());
+    };
+    for (int k = 0; k < 100; ++k) step(0, 0, 0, Eigen::Vector2d::Zero());            // 5 s standing
+    for (int k = 0; k < 40; ++k) step(5, 5, 0, Eigen::Vector2d::Zero());             // 2 s straight up the grade
+    for (int k = 0; k < 10; ++k) step(5 - 0.5 * (k + 1), 5 - 0.5 * (k + 1), 0, Eigen::Vector2d(-0.8, 0));  // braking
+    const double omega = 0.6;
+    const int turn_steps = int(std::lround(M_PI / 2 / omega / 0.05));
+    for (int k = 0; k < turn_steps; ++k) {
+      const double spike = (k % 4 < 2 ? 0.6 : -0.6);
+      step(-2.5, 2.5, omega, Eigen::Vector2d(spike, -spike));
+    }
+    for (int k = 0; k < 5; ++k) step(0, 0, 0, Eigen::Vector2d::Zero());
+    const Eigen::Vector2d s = ekf.ground_slope_B();
+    if (world) {
+      EXPECT_NEAR(s.x(), std::cos(yaw) * grade, 0.002) << s.transpose();
+      EXPECT_NEAR(s.y(), -std::sin(yaw) * grade, 0.002) << s.transpose();
+      EXPECT_LT(worst_level_error, 0.004);
+    } else {
+      EXPECT_GT(worst_level_error, 0.01);
+    }
+  }
 }
 
 // Tests that reset_pose puts the pose where the loop closure says with its covariance, drops the pose's
@@ -345,32 +393,31 @@ struct Result {
   double ideal_m, gyro_m, slip_m, gyro_slip_m, online_m, online_chi, distance_m;
 };
 
-Result drive(const std::vector<Leg>& legs, unsigned seed) {
-  const sim::PlaneGround ground(0.8, 0.02);
+struct DeadReckoning {
+  std::vector<double> final_error_m;  ///< per filter, against the truth
+  std::vector<double> chi;            ///< per filter
+  double distance_m = 0;
+};
+
+// Drives the simulated vehicle on `ground` through the legs and runs one OdometryEkf per parameter set on what
+// the robot would send (20 Hz).
+DeadReckoning dead_reckon(const sim::Ground& ground, const std::vector<Leg>& legs, unsigned seed,
+                          const std::vector<nav::EkfParams>& filters) {
   sim::Vehicle v(sim::VehicleParams{}, ground);
   sim::SpeedLoop loop;
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0, 1);
   const double cpr = 180, rad_per_count = 2 * M_PI / cpr, bias = 0.01;
-  nav::EkfParams base;
-  nav::OdometryEkf ideal([&] { auto p = base; p.variant = nav::EkfVariant::wheels_ideal(); return p; }());
-  nav::OdometryEkf gyro([&] { auto p = base; p.variant = nav::EkfVariant::wheels_gyro(); return p; }());
-  nav::OdometryEkf slip([&] { auto p = base; p.variant = nav::EkfVariant::wheels_slip(); return p; }());
-  nav::OdometryEkf gyro_slip([&] { auto p = base; p.variant = nav::EkfVariant::wheels_gyro_slip(); return p; }());
-  nav::OdometryEkf online([&] {
-    auto p = base;
-    p.variant = nav::EkfVariant::wheels_gyro_slip_online();
-    p.slip.chi = 1.3;  // a poor start: learnt from the gyro
-    return p;
-  }());
+  std::vector<nav::OdometryEkf> ekfs;
+  for (const auto& p : filters) ekfs.emplace_back(p);
   long prev[2] = {0, 0};
-  double distance = 0;
+  DeadReckoning out;
   int ms = 0;
   for (const Leg& leg : legs) {
     const int steps = static_cast<int>(std::lround(leg.duration_s / 1e-3));
     for (int k = 0; k < steps; ++k, ++ms) {
       v.step(loop.update(sim::side_setpoints(leg.left_radps, leg.right_radps), v.state(), 1e-3));
-      distance += std::hypot(v.state().vx_mps, v.state().vy_mps) * 1e-3;
+      out.distance_m += std::hypot(v.state().vx_mps, v.state().vy_mps) * 1e-3;
       if (ms % 50 != 49) continue;
       const auto& s = v.state();
       nav::OdometryInput in;
@@ -387,16 +434,31 @@ Result drive(const std::vector<Leg>& legs, unsigned seed) {
                               0.5 * (s.wheel_speed_radps[core::kFrontRight] + s.wheel_speed_radps[core::kRearRight])};
       in.gyro_z_radps = s.omega_radps + bias + 0.003 * n01(rng);
       for (int j = 0; j < 3; ++j) in.accel_mps2[static_cast<size_t>(j)] = s.specific_force_B_mps2[static_cast<size_t>(j)] + 0.02 * n01(rng);
-      ideal.predict(in);
-      gyro.predict(in);
-      slip.predict(in);
-      gyro_slip.predict(in);
-      online.predict(in);
+      for (auto& e : ekfs) e.predict(in);
     }
   }
   const auto& s = v.state();
-  auto err = [&](const nav::OdometryEkf& e) { return std::hypot(e.x_m() - s.x_m, e.y_m() - s.y_m); };
-  return Result{err(ideal), err(gyro), err(slip), err(gyro_slip), err(online), online.chi(), distance};
+  for (const auto& e : ekfs) {
+    out.final_error_m.push_back(std::hypot(e.x_m() - s.x_m, e.y_m() - s.y_m));
+    out.chi.push_back(e.chi());
+  }
+  return out;
+}
+
+Result drive(const std::vector<Leg>& legs, unsigned seed) {
+  const sim::PlaneGround ground(0.8, 0.02);
+  nav::EkfParams base;
+  const auto with = [&](EkfVariant variant, double chi) {
+    auto p = base;
+    p.variant = variant;
+    p.slip.chi = chi;
+    return p;
+  };
+  const DeadReckoning d = dead_reckon(ground, legs, seed,
+                                      {with(EkfVariant::wheels_ideal(), base.slip.chi), with(EkfVariant::wheels_gyro(), base.slip.chi),
+                                       with(EkfVariant::wheels_slip(), base.slip.chi), with(EkfVariant::wheels_gyro_slip(), base.slip.chi),
+                                       with(EkfVariant::wheels_gyro_slip_online(), 1.3)});  // online: a poor start, learnt from the gyro
+  return Result{d.final_error_m[0], d.final_error_m[1], d.final_error_m[2], d.final_error_m[3], d.final_error_m[4], d.chi[4], d.distance_m};
 }
 
 // Tests that on the simulated vehicle a drive with arcs and spins both ways (about 30 m) ends at least 3×
@@ -426,6 +488,40 @@ TEST(OdometryOnVehicle, SlipModelBeatsIdealOdometryOnTheSimulator) {
   EXPECT_LT(3 * r.online_m, r.ideal_m);
   EXPECT_GT(r.online_chi, 1.55);  // the simulated robot's χ is 1.50–1.69 over these turns
   EXPECT_LT(r.online_chi, 1.75);
+}
+
+// Tests the slide law of skid turns on a gentle slope (docs/estimation.md §1, *Sliding in skid turns*): on a
+// 2 % grade (μ 0.7, the mine drift's), eight slow turns on the spot, alternately left and right (about
+// 0.75 rad/s, the mission's; 4 s each), with short drives between them. The turns slide the rover down the
+// grade, which the wheels do not see: 0.58 m in all without a slide model. The navigation's filter (the
+// saturating law, the tilt from steady driving) ends at most half as far from the truth as the linear law with
+// the body-frame tilt it replaced (measured: 0.006 and 0.017 m against 0.32 m for seeds 2 and 3).
+TEST(OdometryOnVehicle, TurnsOnTheSpotOnAGentleSlopeSlideAsTheSaturatingLawSays) {
+  const sim::PlaneGround ground(0.7, 0.03, 0.02, 0.0);
+  std::vector<Leg> legs{{3.0, 0, 0}};
+  for (int k = 0; k < 8; ++k) {
+    legs.push_back({4.0, k % 2 ? 2.5 : -2.5, k % 2 ? -2.5 : 2.5});  // a turn on the spot, left then right
+    legs.push_back({0.5, 0, 0});
+    legs.push_back({2.0, 5, 5});
+    legs.push_back({0.5, 0, 0});
+  }
+  legs.push_back({2.0, 0, 0});
+  nav::EkfParams now = nav::navigate_defaults().ekf;
+  nav::EkfParams before = now;
+  before.slide_saturation_per_scrub = 0;
+  before.slide_turn_angle_rad = 0.35;
+  before.tilt_steady_yaw_rate_radps = 0;
+  before.tilt_deadband = 0.005;
+  nav::EkfParams none = now;
+  none.slide_saturation_per_scrub = 0;
+  none.slide_per_scrub_per_slope = 0;
+  for (unsigned seed : {2u, 3u}) {
+    const DeadReckoning d = dead_reckon(ground, legs, seed, {now, before, none});
+    std::printf("2 %% grade, %.1f m: final error saturating law %.3f m, linear law %.3f m, no slide %.3f m\n", d.distance_m,
+                d.final_error_m[0], d.final_error_m[1], d.final_error_m[2]);
+    EXPECT_LT(2 * d.final_error_m[0], d.final_error_m[1]) << seed;
+    EXPECT_LT(2 * d.final_error_m[0], d.final_error_m[2]) << seed;
+  }
 }
 
 }  // namespace
