@@ -268,13 +268,11 @@ void expect_accepted(const nlohmann::json& j) {
   EXPECT_LE(j["home_error_m"].get<double>(), 0.3);
 }
 
-// Known failures (the README's mission table says by how much). The rubble room (methane from a crack, a
-// low-oxygen corner, a warm spot, rubble heaps) passes every criterion on some timings and ends 0.3–0.7 m from
-// home on others (the estimate says < 0.1 m: the map it matches against has drifted with it); the mine mission
-// loses its position in the drift (pose error 2–6 m); the gallery loop's CO lands 1.3 m downwind of its
-// source (the symmetric fit) and home 0.7 m off; the hillside's odometry drifts several metres on the slopes
-// where nothing is in the scanner's range.
-TEST(MissionAcceptance, DISABLED_RubbleRoom) {
+// On each scenario's own seed. The rubble room and the gallery loop pass (over seeds 1–20: 16 and 11 of 20,
+// the README's mission table). Known failures, disabled: the mine mission (on its seed 11, coverage 0.937: its
+// map of the stope and chamber drawn off where the estimate drifted) and the hillside (its open ground has
+// nothing but three boulders to match against: home 1–3 m off, collisions where its map is off by as much).
+TEST(MissionAcceptance, RubbleRoom) {
   REQUIRE_CLI();
   const nlohmann::json j = mission_json("rubble_room");
   ASSERT_FALSE(j.empty());
@@ -288,7 +286,7 @@ TEST(MissionAcceptance, DISABLED_MineMission) {
   expect_accepted(j);
 }
 
-TEST(MissionAcceptance, DISABLED_GalleryLoop) {
+TEST(MissionAcceptance, GalleryLoop) {
   REQUIRE_CLI();
   const nlohmann::json j = mission_json("gallery_loop");
   ASSERT_FALSE(j.empty());
