@@ -13,6 +13,7 @@
 #include "firmware/console_command.h"
 #include "firmware/encoders.h"
 #include "firmware/i2c_bus.h"
+#include "firmware/idle_wait.h"
 #include "firmware/lm75.h"
 #include "firmware/mpu6050.h"
 #include "firmware/pin_events.h"
@@ -182,14 +183,15 @@ void rover_setup() {
   g_in.temperature_valid = lm75_read(&g_in.temperature_c);
   g_ctrl.set_reset_flags(reset_flags());  // MCUSR from .init3: reported in every Telemetry
   if (kConsoleAtPowerUp) enter_console();
+  idle_wait_begin();
   wdt_enable(WDTO_250MS);
   g_next_us = micros();
 }
 
 void rover_loop() {
   constexpr uint32_t kPeriod = kLoopPeriodUs;
+  idle_wait_until(g_next_us);  // asleep until just before the slot (firmware/idle_wait.h)
   uint32_t start = micros();
-  while (static_cast<int32_t>(start - g_next_us) < 0) start = micros();
   if (start - g_next_us >= kPeriod) g_next_us = start;  // far behind: restart the schedule, do not burst
   // The scheduled start, not micros(): with the loop at exactly half the control period, ticks fall due on
   // loop starts, and micros() jitter of a few µs would move single ticks to the neighbouring loop (2.5 and

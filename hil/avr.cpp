@@ -404,6 +404,8 @@ bool Avr::halted() const {
   return s == cpu_Crashed || s == cpu_Done;
 }
 
+bool Avr::sleeping() const { return impl_->avr->state == cpu_Sleeping; }
+
 std::string Avr::state_name() const {
   switch (impl_->avr->state) {
     case cpu_Limbo: return "limbo";

@@ -82,6 +82,8 @@ class Avr {
   uint32_t pc() const;
   /// "running", "sleeping", "crashed", "done", ...
   std::string state_name() const;
+  /// True while the core executes a SLEEP (idle until an interrupt).
+  bool sleeping() const;
   /// How many times the chip was reset since it was created (watchdog resets; 0 normally).
   uint32_t resets() const;
 

@@ -124,6 +124,11 @@ HilController::~HilController() = default;
 void HilController::sample_pc() {
   const uint32_t pc = avr_->pc();
   ++pc_samples_;
+  if (avr_->sleeping()) {
+    ++sleep_samples_;  // asleep in the loop's wait (firmware/idle_wait.h)
+    avr_->schedule(avr_->cycle() + p_.profile_interval_cycles, [this] { sample_pc(); });
+    return;
+  }
   ++pc_hist_[pc];
   if (pc >= micros_lo_ && pc < micros_hi_) {
     const uint32_t ret = avr_->top_return_address();
@@ -138,14 +143,17 @@ FirmwareProfile HilController::profile() const {
   if (pc_samples_ == 0) return out;
   std::map<std::string, uint64_t> by_fn;
   for (const auto& [pc, n] : pc_hist_) by_fn[avr_->symbol_at(pc)] += n;
+  if (sleep_samples_ > 0) by_fn["(sleep)"] += sleep_samples_;
   for (const auto& [fn, n] : by_fn) out.functions.push_back({fn.empty() ? "?" : fn, static_cast<double>(n) / pc_samples_});
   std::sort(out.functions.begin(), out.functions.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  out.sleep_share = static_cast<double>(sleep_samples_) / pc_samples_;
+  out.wait_share = out.sleep_share;
   uint32_t site = 0;
   uint64_t site_n = 0;
   for (const auto& [ret, n] : micros_returns_)
     if (n > site_n) site = ret, site_n = n;
   if (site_n > 0) {
-    uint64_t wait = site_n;
+    uint64_t wait = site_n + sleep_samples_;
     for (auto it = pc_hist_.lower_bound(site - 4); it != pc_hist_.end() && it->first < site + 64; ++it) wait += it->second;
     out.wait_share = static_cast<double>(wait) / pc_samples_;
   }

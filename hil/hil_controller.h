@@ -52,10 +52,14 @@ struct FirmwareProfile {
   uint64_t samples = 0;
   /// Functions (ELF symbols) by share of the samples (0..1), largest first.
   std::vector<std::pair<std::string, double>> functions;
-  /// Share of the samples in the main loop's wait for its next slot: micros() called from main() at the
-  /// most frequent call site, plus main()'s own instructions within 64 bytes of that call's return
-  /// address (firmware/rover.cpp polls micros() in a tight loop there). 1 − wait_share is the busy share.
+  /// Share of the samples in the main loop's wait for its next slot: asleep (sleep_share), plus micros()
+  /// called from main() at the most frequent call site and main()'s own instructions within 64 bytes of
+  /// that call's return address (the wait's last µs are spun on micros(): firmware/idle_wait.h).
+  /// 1 − wait_share is the busy share.
   double wait_share = 0;
+  /// Share of the samples with the core asleep (SLEEP in idle mode, woken by an interrupt), "(sleep)" in
+  /// functions.
+  double sleep_share = 0;
 };
 
 /// What the bridge counted.
@@ -119,6 +123,7 @@ class HilController : public sim::RobotController {
   std::map<uint32_t, uint64_t> micros_returns_;  // return address → samples in micros() called from main()
   uint32_t micros_lo_ = 0, micros_hi_ = 0, main_lo_ = 0, main_hi_ = 0;
   uint64_t pc_samples_ = 0;
+  uint64_t sleep_samples_ = 0;  // samples taken while the core slept
   uint64_t last_kick_ = 0, kick_intervals_ = 0, kicks_seen_ = 0;
   double kick_sum_ = 0;
   mutable HilStats stats_;

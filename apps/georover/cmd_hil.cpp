@@ -112,6 +112,7 @@ void register_hil(CLI::App& app, int* exit_code) {
     if (a->profile) {
       j["firmware_busy_cycles_per_loop"] = r.busy_cycles_per_loop;
       j["firmware_wait_share"] = r.profile.wait_share;
+      j["firmware_sleep_share"] = r.profile.sleep_share;
       nlohmann::json fns = nlohmann::json::array();
       for (size_t i = 0; i < r.profile.functions.size() && i < 20; ++i)
         fns.push_back({{"function", r.profile.functions[i].first}, {"share", r.profile.functions[i].second}});

@@ -435,7 +435,9 @@ TEST(HilFirmware, EveryLoopFitsItsSlotAtRealBusTiming) {
 }
 
 // Tests the program-counter profile: it attributes the firmware's time to its functions, finds the main
-// loop's wait for the next 2.5 ms slot, and the busy part is a plausible share of the loop.
+// loop's wait for the next 2.5 ms slot, and the busy part is a plausible share of the loop. The firmware
+// sleeps through most of its wait (firmware/idle_wait.h): the largest share is "(sleep)"; before, the wait
+// spun on micros() and main/micros led the profile.
 TEST(HilFirmware, ProfileFindsTheMainLoopWait) {
   HIL_REQUIRE_FIRMWARE(fw);
   sim::Scenario sc = sim::load_scenario_text(base_toml("profile") + "[[drive]]\nduration_s = 1\nomega_left_radps = 8\nomega_right_radps = 8\n",
@@ -451,7 +453,9 @@ TEST(HilFirmware, ProfileFindsTheMainLoopWait) {
   for (const auto& f : r.profile.functions) total += f.second;
   EXPECT_NEAR(total, 1.0, 1e-9);
   ASSERT_FALSE(r.profile.functions.empty());
-  EXPECT_TRUE(r.profile.functions[0].first == "main" || r.profile.functions[0].first == "micros");
+  EXPECT_EQ(r.profile.functions[0].first, "(sleep)");
+  EXPECT_GT(r.profile.sleep_share, 0.2);
+  EXPECT_LE(r.profile.sleep_share, r.profile.wait_share);
   EXPECT_GT(r.profile.wait_share, 0.1);
   EXPECT_LT(r.profile.wait_share, 0.9);
   EXPECT_NEAR(r.busy_cycles_per_loop, (1 - r.profile.wait_share) * r.firmware_cycles_per_loop, 1e-6);
