@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "core/crc.h"
+#include "core/real_bits.h"
 
 // Functions marked GEOROVER_OUT_OF_LINE stay calls instead of being inlined into their callers: with
 // avr-gcc 5.4 -Os -flto the inlined copies cost about 1.3 KB of the Uno's flash (mostly control_tick and
@@ -26,36 +27,6 @@ constexpr real kRadToCdeg = 18000.0f / kPi;
 // Accelerometer magnitudes outside [0.3 g, 4 g] do not show the gravity direction (free fall, impact).
 constexpr real kTiltMinAccel2 = (0.3f * kGravity_mps2) * (0.3f * kGravity_mps2);
 constexpr real kTiltMaxAccel2 = (4.0f * kGravity_mps2) * (4.0f * kGravity_mps2);
-
-// Range tests on the IEEE-754 bits: a few integer instructions instead of float library calls (and out of
-// line, so that each use is a call, not a copy).
-uint32_t bits_of(real x) {
-  uint32_t u;
-  memcpy(&u, &x, sizeof(u));
-  return u;
-}
-
-// Finite: the exponent is not all ones.
-GEOROVER_OUT_OF_LINE bool finite_bits(real x) { return (bits_of(x) & 0x7F800000u) != 0x7F800000u; }
-
-// Finite and > 0: sign clear, not zero, below infinity's bits (subnormals are > 0 too).
-GEOROVER_OUT_OF_LINE bool positive_finite(real x) { return bits_of(x) - 1u < 0x7F7FFFFFu; }
-
-// Finite and ≥ 0 (−0 included, as −0 ≥ 0).
-GEOROVER_OUT_OF_LINE bool nonnegative_finite(real x) {
-  const uint32_t u = bits_of(x);
-  return u < 0x7F800000u || u == 0x80000000u;
-}
-
-// x·scale rounded to nearest and saturated to ±32767 like Telemetry's fixed-point fields (one shared
-// routine), but 0 for a non-finite product: a NaN command must stop the motor, not drive it.
-int16_t round_scaled(real x, real scale) {
-  const int16_t r = proto::to_fixed_i16(x, scale);
-  return r == proto::kNotAvailableI16 ? 0 : r;
-}
-
-// 1 if x is negative (its sign bit), else 0; an integer test.
-uint8_t sign_bit(real x) { return static_cast<uint8_t>(bits_of(x) >> 31); }
 
 uint16_t sat_u16(uint32_t x) { return x > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(x); }
 
@@ -119,7 +90,7 @@ Controller::Controller(const ControllerParams& params, ControllerParamError erro
   s_.telem_period_us = static_cast<uint32_t>(p_.telemetry_period_ms > 0 ? p_.telemetry_period_ms : 50) * 1000u;
   if (param_error_ == ControllerParamError::kOk) {
     s_.rad_per_count = kTwoPi / static_cast<real>(p_.encoder_counts_per_rev);
-    s_.duty_per_volt = static_cast<real>(kCommandMax) / p_.supply_voltage_v;
+    s_.k = hold_constants(p_);
     s_.max_counts_per_s = p_.encoder_max_radps / s_.rad_per_count;
     s_.yaw_per_wheel_rad = p_.geometry.wheel_radius_m / p_.geometry.track_m;
     s_.inv_speed_tau = positive_finite(p_.speed_filter_tau_s) ? 1.0f / p_.speed_filter_tau_s : 0.0f;  // 0: raw
@@ -127,11 +98,6 @@ Controller::Controller(const ControllerParams& params, ControllerParamError erro
     const real c_clear = cosf(p_.tilt_limit_rad - p_.tilt_hysteresis_rad);
     s_.cos2_trip = c_trip * c_trip;
     s_.cos2_clear = c_clear * c_clear;
-    s_.emf_duty_per_radps = p_.motor_back_emf_v_per_radps * s_.duty_per_volt;
-    // At least one duty step, so that a tiny limit still lets the motors be driven.
-    const real margin = p_.bridge_current_limit_a * p_.motor_resistance_ohm * s_.duty_per_volt /
-                        static_cast<real>(p_.motors_per_bridge);
-    s_.current_margin_duty = p_.bridge_current_limit_a > 0 ? static_cast<int16_t>(clamp_i32(round_scaled(margin, 1.0f), 1, 2 * kCommandMax)) : 0;
     if (s_.console) start_scan();
     s_.faults_latched = kFaultReset;
   } else {
@@ -186,12 +152,7 @@ void Controller::enter_mode(Mode m) {
   // slope's g·sin θ from the integration.
   const bool brake = m == Mode::kHold && s_.mode != Mode::kHold &&
                      (p_.hold_reverse_duty != 0 || p_.hold_position_duty_max != 0) && !(s_.faults_active & kFaultTilt);
-  s_.active_brake = brake ? kBrakeStarting : 0;
-  s_.brake_imu = false;  // decided at the next tick
-  s_.hold_from_boot = s_.mode == Mode::kBoot;
-  s_.hold_position = s_.hold_pending = 0;
-  s_.brake_ax0_mps2 = s_.observer_ok ? s_.accel_bias_mps2 : s_.sensed.accel_mps2[0];
-  s_.brake_since_ms = ms16();
+  hold_enter(s_.hold, brake, s_.mode == Mode::kBoot, s_.sensed.accel_mps2[0], ms16());
   s_.mode = m;
   s_.manual_armed = false;
   s_.setpoint_radps[0] = s_.setpoint_radps[1] = 0;
@@ -203,12 +164,6 @@ void Controller::enter_mode(Mode m) {
 
 bool Controller::imu_usable() const {
   return (p_.sensors & kSensorImu) && s_.sensed.imu_valid && !(s_.faults_active & (kFaultImuInvalid | kFaultImuStuck));
-}
-
-GEOROVER_OUT_OF_LINE real Controller::brake_speed(uint8_t s, real gyro_z_radps) const {
-  if (!s_.brake_imu) return s_.speed_radps[s];
-  const real half_track_rate = 0.5f * p_.geometry.track_m * gyro_z_radps;  // REP 103: + yaw = right side faster
-  return s == 0 ? s_.brake_v_mps - half_track_rate : s_.brake_v_mps + half_track_rate;
 }
 
 bool Controller::joystick_centred(const ControllerInputs& in) const {
@@ -464,8 +419,8 @@ void Controller::check_sensors(const ControllerInputs& in) {
           if (since_ms(s_.tilt_since_ms) >= p_.tilt_persist_ms &&
               !(s_.faults_active & kFaultTilt)) {
             set_condition(kFaultTilt, true);
-            s_.active_brake = 0;  // tilted: no more reverse drive or hill hold, the motors go off
-            s_.hold_position = s_.hold_pending = 0;
+            s_.hold.active_brake = 0;  // tilted: no more reverse drive or hill hold, the motors go off
+            s_.hold.hold_position = s_.hold.hold_pending = 0;
             if (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) enter_mode(Mode::kHold);
           }
         } else {
@@ -483,128 +438,6 @@ void Controller::check_sensors(const ControllerInputs& in) {
   if (p_.sensors & kSensorTemperature) {
     set_condition(kFaultTemperatureInvalid, !in.temperature_valid || !finite_bits(in.temperature_c));
   }
-}
-
-void Controller::start_position_hold(uint8_t s) {
-  if (p_.hold_position_duty_max == 0) return;
-  s_.hold_pending |= static_cast<uint8_t>(1u << s);
-  s_.hold_pending_ms = ms16();
-}
-
-void Controller::capture_position(uint8_t s, int32_t counts) {
-  s_.hold_position |= static_cast<uint8_t>(1u << s);
-  s_.hold_counts[s] = counts;
-}
-
-GEOROVER_OUT_OF_LINE int16_t Controller::position_hold_duty(uint8_t s, const ControllerInputs& in) const {
-  // The error in counts (wrap-safe difference, clamped: a far-off count would only saturate anyway).
-  const int32_t e = clamp_i32(static_cast<int32_t>(static_cast<uint32_t>(s_.hold_counts[s]) -
-                                                   static_cast<uint32_t>(in.encoder_counts[s])),
-                              -1000, 1000);
-  // Feedforward of the slope's pull: the IMU's forward specific force when HOLD began, g·sin θ on a slope
-  // (θ nose-up) for a rover at rest or at a steady speed; holding against it takes a duty in proportion, and
-  // the P term is left with the residual. Not the reading of now: while the rover brakes or rocks it carries
-  // the rover's own acceleration.
-  const int32_t d = e * p_.hold_position_kp_duty_per_count -
-                    round_scaled(s_.speed_radps[s], p_.hold_position_kd_duty_per_radps) +
-                    round_scaled(s_.brake_imu ? s_.brake_ax0_mps2 : 0.0f, p_.hold_position_ff_duty_per_mps2);
-  return static_cast<int16_t>(clamp_i32(d, -p_.hold_position_duty_max, p_.hold_position_duty_max));
-}
-
-// Time constant of the ground-speed observer (s): long against the encoders' count quantisation at the
-// control tick, short against the slope's changes under the rover.
-constexpr real kGroundSpeedTau_s = 0.1f;
-
-GEOROVER_OUT_OF_LINE void Controller::speed_observer_tick(const ControllerInputs& in, real dt_s) {
-  // The body's forward speed v and the slow part b of the IMU's forward specific force (the slope's
-  // g·sin θ and the sensor's bias): v follows the specific force minus b, integrated every tick, and both
-  // are corrected toward the encoders' speed (a second-order observer, damping 0.7, with the time constant
-  // kGroundSpeedTau_s). Unlike the encoder speed alone it is smooth between counts, so HOLD's braking and
-  // its release do not depend on where the counts fall against the tick; b at HOLD is the slope's pull for
-  // the hill hold's feedforward (not the reading then, which carries the rover's own deceleration). Under
-  // the active braking the wheels slip: no correction then (the IMU alone, b as it was at HOLD).
-  if (!imu_usable()) {
-    s_.observer_ok = false;
-    s_.brake_imu = false;  // the IMU failed: the encoders decide (the signs stay those at HOLD)
-    return;
-  }
-  const real a = in.accel_mps2[0];
-  const real v_enc = 0.5f * p_.geometry.wheel_radius_m * (s_.speed_radps[0] + s_.speed_radps[1]);
-  if (!s_.observer_ok) {
-    s_.observer_ok = true;
-    s_.brake_v_mps = v_enc;
-    s_.accel_bias_mps2 = a;
-    return;
-  }
-  s_.brake_v_mps += (a - s_.accel_bias_mps2) * dt_s;
-  if (!(s_.active_brake & 3u)) {
-    const real r = v_enc - s_.brake_v_mps;
-    const real k = dt_s * (1.0f / kGroundSpeedTau_s);
-    s_.brake_v_mps += min_of(1.0f, 1.4f * k) * r;
-    s_.accel_bias_mps2 -= k * (1.0f / kGroundSpeedTau_s) * r;
-  }
-}
-
-GEOROVER_OUT_OF_LINE void Controller::active_braking_tick(const ControllerInputs& in, real dt_s) {
-  if (s_.active_brake & kBrakeStarting) {
-    // The first tick in HOLD: which sides still turn, the body speed from the wheels, and the sign of each
-    // side's ground speed (from the float's sign bit: no float compare on the AVR) to tell a reversal later.
-    s_.brake_imu = s_.observer_ok;
-    uint8_t sides = 0, negative = 0;
-    for (uint8_t s = 0; s < 2; ++s) {
-      if (p_.hold_reverse_duty != 0 && abs_of(s_.speed_radps[s]) >= p_.hold_brake_min_radps) {
-        sides |= static_cast<uint8_t>(1u << s);
-      } else if (p_.hold_position_duty_max != 0 && s_.hold_from_boot) {
-        // From BOOT (a rover parked at power-up): nothing to settle, so the count is held from now on (a
-        // wait would let it roll down a slope with the motors only shorted).
-        capture_position(s, in.encoder_counts[s]);
-      } else {
-        start_position_hold(s);  // held once the shorted motor has settled
-      }
-      negative |= static_cast<uint8_t>(sign_bit(brake_speed(s, in.gyro_z_radps)) << s);
-    }
-    s_.active_brake = sides;
-    s_.brake_negative = negative;
-  }
-  const bool timed_out = since_ms(s_.brake_since_ms) >= p_.hold_reverse_max_ms;
-  for (uint8_t s = 0; s < 2; ++s) {
-    const uint8_t bit = static_cast<uint8_t>(1u << s);
-    if (!(s_.active_brake & bit)) continue;
-    // Full reverse against the motion (no slew limit: this is a stop) until the side is slow, its wheels
-    // turn backwards, or time is up. Wheels turning backwards have lost grip (the rear pair, unloaded by the
-    // braking, spins back first) or the rover already reverses: more reverse torque would only wind them up,
-    // and they would drive the rover backwards once it stops.
-    const bool negative = s_.brake_negative & bit;
-    const real u = brake_speed(s, in.gyro_z_radps);
-    // With the IMU: the speed half a tick ahead (the estimate plus the measured deceleration times half the
-    // tick), so that the release falls on the tick nearest the stop whatever the tick's phase.
-    const real ahead = s_.brake_imu ? u + (in.accel_mps2[0] - s_.accel_bias_mps2) * (0.5f * dt_s) : u;
-    const bool moving = (negative ? -ahead : ahead) > (s_.brake_imu ? p_.hold_release_mps : p_.hold_release_radps);
-    const bool follow_emf = s_.brake_imu && p_.hold_brake_current_a > 0;
-    const bool wheels_reversed =
-        !follow_emf && (negative ? s_.speed_radps[s] : -s_.speed_radps[s]) > p_.hold_release_radps;
-    const bool stalled = s_.faults_latched & (s == 0 ? kFaultStallLeft : kFaultStallRight);
-    if (!moving || wheels_reversed || timed_out || stalled) {
-      s_.active_brake &= static_cast<uint8_t>(~bit);
-      s_.cmd[s] = 0;
-      if (!stalled) start_position_hold(s);
-    } else if (follow_emf) {
-      // E(ground speed) − I·R/n against the motion, at most hold_reverse_duty of reverse.
-      const int32_t e = round_scaled(u / p_.geometry.wheel_radius_m, s_.emf_duty_per_radps);
-      const int32_t m = round_scaled(p_.hold_brake_current_a * p_.motor_resistance_ohm / static_cast<real>(p_.motors_per_bridge),
-                                     s_.duty_per_volt);
-      s_.cmd[s] = static_cast<int16_t>(negative ? clamp_i32(e + m, -kCommandMax, p_.hold_reverse_duty)
-                                                : clamp_i32(e - m, -p_.hold_reverse_duty, kCommandMax));
-    } else {
-      s_.cmd[s] = negative ? p_.hold_reverse_duty : static_cast<int16_t>(-p_.hold_reverse_duty);
-    }
-  }
-}
-
-GEOROVER_OUT_OF_LINE int16_t Controller::current_limited(int16_t cmd, real wheel_radps) const {
-  const int32_t e = round_scaled(wheel_radps, s_.emf_duty_per_radps);  // back-EMF (duty units)
-  const int32_t m = s_.current_margin_duty;
-  return static_cast<int16_t>(clamp_i32(clamp_i32(cmd, e - m, e + m), -kCommandMax, kCommandMax));
 }
 
 GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
@@ -653,7 +486,7 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
         continue;
       }
       const real volts = pid_[s].update(sp, s_.speed_radps[s], dt_s);
-      target[s] = static_cast<int16_t>(clamp_i32(round_scaled(volts, s_.duty_per_volt), -kCommandMax, kCommandMax));
+      target[s] = static_cast<int16_t>(clamp_i32(round_scaled(volts, s_.k.duty_per_volt), -kCommandMax, kCommandMax));
     }
   }
   if (s_.mode == Mode::kHold || s_.mode == Mode::kBoot) target[0] = target[1] = 0;
@@ -664,30 +497,36 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
     max_step = round_scaled(static_cast<real>(p_.slew_duty_per_s), dt_s);
     if (max_step < 1) max_step = 1;
   }
-  speed_observer_tick(in, dt_s);
-  if (s_.active_brake) active_braking_tick(in, dt_s);
-  for (int s = 0; s < 2; ++s) {
-    const uint16_t stall_bit = s == 0 ? kFaultStallLeft : kFaultStallRight;
-    if (s_.faults_latched & stall_bit) {  // (active_braking_tick has released a stalled side)
-      s_.hold_position &= static_cast<uint8_t>(~(1u << s));
-      s_.hold_pending &= static_cast<uint8_t>(~(1u << s));
+  // HOLD's braking and hill hold (core/hold_policy.h), then the drive command of every other side.
+  const uint8_t stalled = static_cast<uint8_t>(((s_.faults_latched & kFaultStallLeft) ? 1u : 0u) |
+                                               ((s_.faults_latched & kFaultStallRight) ? 2u : 0u));
+  const uint16_t now_ms = ms16();
+  HoldState& h = s_.hold;
+  ground_speed_observer_tick(h, p_.geometry.wheel_radius_m, s_.speed_radps, in.accel_mps2[0], imu_usable(), dt_s);
+  if (h.active_brake) {
+    HoldTick t;
+    t.encoder_counts = in.encoder_counts;
+    t.speed_radps = s_.speed_radps;
+    t.accel_x_mps2 = in.accel_mps2[0];
+    t.gyro_z_radps = in.gyro_z_radps;
+    t.stalled = stalled;
+    t.now_ms = now_ms;
+    t.dt_s = dt_s;
+    hold_braking_tick(h, p_, s_.k, t, s_.cmd);
+  }
+  for (uint8_t s = 0; s < 2; ++s) {
+    const uint8_t bit = static_cast<uint8_t>(1u << s);
+    if (stalled & bit) {  // (hold_braking_tick has released a stalled side)
+      h.hold_position &= static_cast<uint8_t>(~bit);
+      h.hold_pending &= static_cast<uint8_t>(~bit);
       s_.cmd[s] = 0;
       pid_[s].reset();
       continue;
     }
-    if (s_.active_brake & (1u << s)) continue;  // active_braking_tick set the command
+    if (hold_side_command(h, p_, s, in.encoder_counts[s], s_.speed_radps[s], now_ms, s_.cmd[s])) continue;
     // A stop (target 0) takes a braking command off at once: a command against the wheels' motion that the
     // slew limit let fade would keep driving them on through zero (the rover backs up at the end of a stop).
     const bool braking_cmd = s_.cmd[s] < 0 ? s_.speed_radps[s] > 0 : (s_.cmd[s] > 0 && s_.speed_radps[s] < 0);
-    const uint8_t bit = static_cast<uint8_t>(1u << s);
-    if ((s_.hold_pending & bit) && since_ms(s_.hold_pending_ms) >= p_.hold_position_capture_ms) {
-      s_.hold_pending &= static_cast<uint8_t>(~bit);
-      capture_position(static_cast<uint8_t>(s), in.encoder_counts[s]);
-    }
-    if (s_.hold_position & bit) {
-      s_.cmd[s] = position_hold_duty(static_cast<uint8_t>(s), in);  // HOLD: hill hold (no slew: it holds)
-      continue;
-    }
     s_.cmd[s] = (s_.mode == Mode::kHold || s_.mode == Mode::kBoot || (target[s] == 0 && braking_cmd))
                     ? 0
                     : slew_limit(s_.cmd[s], target[s], max_step);
@@ -698,32 +537,19 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
     } else if (!s_.stall_timing[s] ||
                count_distance(in.encoder_counts[s], s_.stall_ref_counts[s]) > p_.stall_min_counts) {
       s_.stall_timing[s] = true;
-      s_.stall_since_ms[s] = ms16();
+      s_.stall_since_ms[s] = now_ms;
       s_.stall_ref_counts[s] = in.encoder_counts[s];
     } else if (since_ms(s_.stall_since_ms[s]) >= p_.stall_time_ms) {
-      raise_event(stall_bit);
+      raise_event(s == 0 ? kFaultStallLeft : kFaultStallRight);
       s_.stall_timing[s] = false;
       s_.cmd[s] = 0;
       pid_[s].reset();
     }
   }
-  // The bridge current limit, last: it bounds whatever the mode asked for (a zero command brakes by
-  // shorting, which draws E/R too). BOOT coasts; a stalled side is switched off in step().
-  s_.current_limited = 0;
-  if (s_.current_margin_duty > 0 && s_.mode != Mode::kBoot) {
-    for (uint8_t s = 0; s < 2; ++s) {
-      if (s_.faults_latched & (s == 0 ? kFaultStallLeft : kFaultStallRight)) continue;
-      // The back-EMF from the wheel speed; under active braking from the braking's own speed estimate (the
-      // IMU's ground speed when usable): the filtered encoder speed lags the stop and reads quantised counts,
-      // so it would brake with less than the limit at first and drive on backwards at the end. Full reverse
-      // thus becomes E − I·R/n: a forward voltage below E while E is large, reverse once it is small.
-      real w = s_.speed_radps[s];
-      if ((s_.active_brake & (1u << s)) && s_.brake_imu) w = brake_speed(s, in.gyro_z_radps) / p_.geometry.wheel_radius_m;
-      const int16_t c = current_limited(s_.cmd[s], w);
-      if (c != s_.cmd[s]) s_.current_limited |= static_cast<uint8_t>(1u << s);
-      s_.cmd[s] = c;
-    }
-  }
+  // The bridge current limit, last: it bounds whatever the mode asked for. BOOT coasts.
+  h.current_limited = 0;
+  if (s_.k.current_margin_duty > 0 && s_.mode != Mode::kBoot)
+    bridge_current_limit_tick(h, p_, s_.k, s_.speed_radps, in.gyro_z_radps, stalled, s_.cmd);
 }
 
 Pose2 Controller::odometry_increment() const {
@@ -824,9 +650,9 @@ uint8_t Controller::status_bits() const {
   if (s_.console) s |= kStatusConsole;
   if (closed_loop()) s |= kStatusClosedLoop;
   if (out_.loop_ok) s |= kStatusLoopOk;
-  if (s_.active_brake) s |= kStatusActiveBraking;
+  if (s_.hold.active_brake) s |= kStatusActiveBraking;
   if (s_.link_scale < 1 && s_.mode == Mode::kAuto) s |= kStatusLinkSlowdown;
-  if (s_.current_limited) s |= kStatusCurrentLimit;
+  if (s_.hold.current_limited) s |= kStatusCurrentLimit;
   return s;
 }
 
