@@ -5,15 +5,6 @@
 #include "core/crc.h"
 #include "core/real_bits.h"
 
-// Functions marked GEOROVER_OUT_OF_LINE stay calls instead of being inlined into their callers: with
-// avr-gcc 5.4 -Os -flto the inlined copies cost about 1.3 KB of the Uno's flash (mostly control_tick and
-// build_next_frame inlined into step/take_tx, and the float range tests at every use). Behaviour is the same.
-#if defined(__GNUC__)
-#define GEOROVER_OUT_OF_LINE __attribute__((noinline))
-#else
-#define GEOROVER_OUT_OF_LINE
-#endif
-
 namespace core {
 
 namespace {
@@ -24,9 +15,6 @@ using proto::Mode;
 using proto::MsgType;
 
 constexpr real kRadToCdeg = 18000.0f / kPi;
-// Accelerometer magnitudes outside [0.3 g, 4 g] do not show the gravity direction (free fall, impact).
-constexpr real kTiltMinAccel2 = (0.3f * kGravity_mps2) * (0.3f * kGravity_mps2);
-constexpr real kTiltMaxAccel2 = (4.0f * kGravity_mps2) * (4.0f * kGravity_mps2);
 
 uint16_t sat_u16(uint32_t x) { return x > 0xFFFFu ? 0xFFFFu : static_cast<uint16_t>(x); }
 
@@ -94,10 +82,7 @@ Controller::Controller(const ControllerParams& params, ControllerParamError erro
     s_.max_counts_per_s = p_.encoder_max_radps / s_.rad_per_count;
     s_.yaw_per_wheel_rad = p_.geometry.wheel_radius_m / p_.geometry.track_m;
     s_.inv_speed_tau = positive_finite(p_.speed_filter_tau_s) ? 1.0f / p_.speed_filter_tau_s : 0.0f;  // 0: raw
-    const real c_trip = cosf(p_.tilt_limit_rad);
-    const real c_clear = cosf(p_.tilt_limit_rad - p_.tilt_hysteresis_rad);
-    s_.cos2_trip = c_trip * c_trip;
-    s_.cos2_clear = c_clear * c_clear;
+    s_.tilt = tilt_thresholds(p_);
     if (s_.console) start_scan();
     s_.faults_latched = kFaultReset;
   } else {
@@ -384,59 +369,17 @@ bool Controller::control_tick_due(uint32_t now_us) const {
 }
 
 void Controller::check_sensors(const ControllerInputs& in) {
-  if (p_.sensors & kSensorImu) {
-    bool imu_ok = in.imu_valid && finite_bits(in.gyro_z_radps);
-    for (int i = 0; i < 3; ++i) imu_ok = imu_ok && finite_bits(in.accel_mps2[i]);
-    set_condition(kFaultImuInvalid, !imu_ok);
-    bool stuck = false;
-    if (imu_ok && p_.imu_stuck_ms > 0) {
-      // A 16-bit fingerprint of the raw readings instead of a copy: real sensor noise changes it every sample.
-      uint16_t fp = crc16_ccitt(reinterpret_cast<const uint8_t*>(&in.gyro_z_radps), sizeof(real));
-      fp = crc16_ccitt(reinterpret_cast<const uint8_t*>(in.accel_mps2), sizeof(in.accel_mps2), fp);
-      if (fp != s_.imu_fingerprint) {
-        s_.imu_fingerprint = fp;
-        s_.imu_same_since_ms = ms16();
-      } else {
-        // Once stuck, stuck until the readings change (the 16-bit timer may wrap meanwhile).
-        stuck = (s_.faults_active & kFaultImuStuck) || since_ms(s_.imu_same_since_ms) >= p_.imu_stuck_ms;
-      }
-    }
-    set_condition(kFaultImuStuck, stuck);
-    if (imu_ok && !stuck) {
-      // Tilt from the gravity direction without acos or a division: angle > limit ⇔ az < |a| cos(limit).
-      const real ax = in.accel_mps2[0], ay = in.accel_mps2[1], az = in.accel_mps2[2];
-      const real a2 = ax * ax + ay * ay + az * az;
-      if (a2 >= kTiltMinAccel2 && a2 <= kTiltMaxAccel2) {
-        const bool upright = positive_finite(az);  // az > 0 (a sign test: az is finite here)
-        const real az2 = az * az;
-        const bool beyond = !upright || az2 < s_.cos2_trip * a2;
-        const bool below_clear = upright && az2 > s_.cos2_clear * a2;
-        if (beyond) {
-          if (!s_.tilt_timing) {
-            s_.tilt_timing = true;
-            s_.tilt_since_ms = ms16();
-          }
-          if (since_ms(s_.tilt_since_ms) >= p_.tilt_persist_ms &&
-              !(s_.faults_active & kFaultTilt)) {
-            set_condition(kFaultTilt, true);
-            s_.hold.active_brake = 0;  // tilted: no more reverse drive or hill hold, the motors go off
-            s_.hold.hold_position = s_.hold.hold_pending = 0;
-            if (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) enter_mode(Mode::kHold);
-          }
-        } else {
-          s_.tilt_timing = false;
-          if (below_clear) set_condition(kFaultTilt, false);
-        }
-      }
-    }
-  }
-  if (p_.sensors & kSensorGas) {
-    bool bad = false;
-    for (int i = 0; i < 2; ++i) bad = bad || in.gas_adc[i] < p_.gas_adc_min || in.gas_adc[i] > p_.gas_adc_max;
-    set_condition(kFaultGasAdcRange, bad);
-  }
-  if (p_.sensors & kSensorTemperature) {
-    set_condition(kFaultTemperatureInvalid, !in.temperature_valid || !finite_bits(in.temperature_c));
+  const SensorVerdict v = core::check_sensors(s_.checks, p_, s_.tilt, in, s_.faults_active, ms16());
+  // The checked conditions at once (set_condition for each of their bits).
+  raise_event(v.present);
+  s_.faults_active = static_cast<uint16_t>((s_.faults_active & ~v.checked) | v.present);
+  if (v.tilt_trip) {
+    set_condition(kFaultTilt, true);
+    s_.hold.active_brake = 0;  // tilted: no more reverse drive or hill hold, the motors go off
+    s_.hold.hold_position = s_.hold.hold_pending = 0;
+    if (s_.mode == Mode::kAuto || s_.mode == Mode::kManual) enter_mode(Mode::kHold);
+  } else if (v.tilt_clear) {
+    set_condition(kFaultTilt, false);
   }
 }
 

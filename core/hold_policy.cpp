@@ -2,13 +2,6 @@
 
 #include "core/real_bits.h"
 
-// Out of line on the AVR: inlined into the control tick these copies cost flash (core/controller.cpp).
-#if defined(__GNUC__)
-#define GEOROVER_OUT_OF_LINE __attribute__((noinline))
-#else
-#define GEOROVER_OUT_OF_LINE
-#endif
-
 namespace core {
 
 namespace {

@@ -4,12 +4,6 @@
 
 #include "core/protocol.h"
 
-#if defined(__GNUC__)
-#define GEOROVER_OUT_OF_LINE __attribute__((noinline))
-#else
-#define GEOROVER_OUT_OF_LINE
-#endif
-
 namespace core {
 
 namespace {

@@ -5,6 +5,15 @@
 /// not a copy).
 #include "core/types.h"
 
+// Functions marked GEOROVER_OUT_OF_LINE stay calls instead of being inlined into their callers: with
+// avr-gcc 5.4 -Os -flto the inlined copies cost Uno flash (mostly the control tick and the frame builder
+// inlined into step/take_tx, and the float range tests at every use). Behaviour is the same.
+#if defined(__GNUC__)
+#define GEOROVER_OUT_OF_LINE __attribute__((noinline))
+#else
+#define GEOROVER_OUT_OF_LINE
+#endif
+
 namespace core {
 
 /// Finite: the exponent is not all ones.
