@@ -46,12 +46,6 @@ uint8_t write_console_line(char* out, uint16_t angle_cdeg, uint16_t range_mm) {
   return n;
 }
 
-// |a − b| of two wrapping counters, without signed overflow.
-uint32_t count_distance(int32_t a, int32_t b) {
-  const uint32_t d = static_cast<uint32_t>(a) - static_cast<uint32_t>(b);
-  return d > 0x7FFFFFFFu ? 0u - d : d;
-}
-
 }  // namespace
 
 // The run-time checks of validate(): on the IEEE-754 bits (integer work, no float library calls).
@@ -77,11 +71,9 @@ Controller::Controller(const ControllerParams& params, ControllerParamError erro
   s_.console = p_.console_mode;
   s_.telem_period_us = static_cast<uint32_t>(p_.telemetry_period_ms > 0 ? p_.telemetry_period_ms : 50) * 1000u;
   if (param_error_ == ControllerParamError::kOk) {
-    s_.rad_per_count = kTwoPi / static_cast<real>(p_.encoder_counts_per_rev);
+    s_.wheel = wheel_speed_constants(p_);
     s_.k = hold_constants(p_);
-    s_.max_counts_per_s = p_.encoder_max_radps / s_.rad_per_count;
     s_.yaw_per_wheel_rad = p_.geometry.wheel_radius_m / p_.geometry.track_m;
-    s_.inv_speed_tau = positive_finite(p_.speed_filter_tau_s) ? 1.0f / p_.speed_filter_tau_s : 0.0f;  // 0: raw
     s_.tilt = tilt_thresholds(p_);
     if (s_.console) start_scan();
     s_.faults_latched = kFaultReset;
@@ -265,8 +257,8 @@ void Controller::handle_command(const Message& m) {
       const uint16_t clearable = static_cast<uint16_t>(mask & s_.faults_latched & ~s_.faults_active);
       s_.faults_latched &= static_cast<uint16_t>(~clearable);
       s_.faults_unsent &= static_cast<uint16_t>(~clearable);
-      if (clearable & kFaultStallLeft) s_.stall_timing[0] = false;
-      if (clearable & kFaultStallRight) s_.stall_timing[1] = false;
+      if (clearable & kFaultStallLeft) s_.stall[0].timing = false;
+      if (clearable & kFaultStallRight) s_.stall[1].timing = false;
       if (mask & s_.faults_latched & s_.faults_active) r = AckResult::kStillActive;
       break;
     }
@@ -385,21 +377,8 @@ void Controller::check_sensors(const ControllerInputs& in) {
 
 GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
   const real dt_s = static_cast<real>(dt_us) * 1e-6f;
-  const real inv_dt = 1e6f / static_cast<real>(dt_us);  // the one division per tick
-  const real alpha = s_.inv_speed_tau > 0 ? min_of(1.0f, dt_s * s_.inv_speed_tau) : 1.0f;
-  const real max_counts = s_.max_counts_per_s * dt_s;
-  for (int s = 0; s < 2; ++s) {
-    const uint32_t mag = count_distance(in.encoder_counts[s], s_.last_counts[s]);
-    const bool negative =
-        static_cast<uint32_t>(in.encoder_counts[s]) - static_cast<uint32_t>(s_.last_counts[s]) > 0x7FFFFFFFu;
-    s_.last_counts[s] = in.encoder_counts[s];
-    if (static_cast<real>(mag) > max_counts) {
-      raise_event(kFaultEncoderJump);
-      continue;
-    }
-    const real dtheta = (negative ? -static_cast<real>(mag) : static_cast<real>(mag)) * s_.rad_per_count;
-    s_.speed_radps[s] += alpha * (dtheta * inv_dt - s_.speed_radps[s]);
-  }
+  if (wheel_speed_tick(s_.speed_radps, s_.last_counts, in.encoder_counts, s_.wheel, dt_us) != 0)
+    raise_event(kFaultEncoderJump);
 
   // Targets per mode.
   int16_t target[2] = {0, 0};
@@ -416,10 +395,9 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
   }
   if (s_.mode != Mode::kAuto || p_.link_slowdown_ms == 0 || since_ms(s_.last_cmd_ms) < p_.link_slowdown_ms) {
     s_.link_scale = 1;
-  } else if (s_.link_scale > 0) {
+  } else {
     // Link silent: shrink both setpoints by one factor, the faster side at link_slowdown_radps2.
-    const real m = max_of(abs_of(s_.setpoint_radps[0]), abs_of(s_.setpoint_radps[1]));
-    s_.link_scale = m > 0 ? max_of(0.0f, s_.link_scale - p_.link_slowdown_radps2 * dt_s / m) : 0.0f;
+    s_.link_scale = link_slowdown_scale(s_.link_scale, s_.setpoint_radps, p_.link_slowdown_radps2, dt_s);
   }
   if (closed_loop()) {
     for (int s = 0; s < 2; ++s) {
@@ -474,17 +452,8 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
                     ? 0
                     : slew_limit(s_.cmd[s], target[s], max_step);
     // Stall: a high command while the encoder moves fewer than stall_min_counts for stall_time_ms.
-    const int16_t mag = s_.cmd[s] < 0 ? static_cast<int16_t>(-s_.cmd[s]) : s_.cmd[s];
-    if (mag < p_.stall_duty) {
-      s_.stall_timing[s] = false;
-    } else if (!s_.stall_timing[s] ||
-               count_distance(in.encoder_counts[s], s_.stall_ref_counts[s]) > p_.stall_min_counts) {
-      s_.stall_timing[s] = true;
-      s_.stall_since_ms[s] = now_ms;
-      s_.stall_ref_counts[s] = in.encoder_counts[s];
-    } else if (since_ms(s_.stall_since_ms[s]) >= p_.stall_time_ms) {
+    if (stall_tick(s_.stall[s], p_, s_.cmd[s], in.encoder_counts[s], now_ms)) {
       raise_event(s == 0 ? kFaultStallLeft : kFaultStallRight);
-      s_.stall_timing[s] = false;
       s_.cmd[s] = 0;
       pid_[s].reset();
     }
@@ -505,7 +474,7 @@ Pose2 Controller::odometry_increment() const {
     const uint32_t du =
         static_cast<uint32_t>(s_.sensed.encoder_counts[s]) - static_cast<uint32_t>(s_.odom_counts[s]);
     const real mag = static_cast<real>(count_distance(s_.sensed.encoder_counts[s], s_.odom_counts[s]));
-    dtheta[s] = (du > 0x7FFFFFFFu ? -mag : mag) * s_.rad_per_count;
+    dtheta[s] = (du > 0x7FFFFFFFu ? -mag : mag) * s_.wheel.rad_per_count;
   }
   const real ds = 0.5f * p_.geometry.wheel_radius_m * (dtheta[0] + dtheta[1]);
   const real dpsi = s_.yaw_per_wheel_rad * (dtheta[1] - dtheta[0]);

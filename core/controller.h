@@ -48,6 +48,7 @@
 #include "core/protocol.h"
 #include "core/scan.h"
 #include "core/sensor_checks.h"
+#include "core/speed_loop.h"
 
 namespace core {
 
@@ -185,10 +186,8 @@ class Controller {
   // initialisers cost about 4 bytes of AVR flash per byte of state).
   struct State {
     // Derived constants (no divisions in the loop where avoidable).
-    real rad_per_count;
+    WheelSpeedConstants wheel;  // counts → rad, the speed filter, the encoder-glitch limit (core/speed_loop.h)
     HoldConstants k;         // duty per volt, back-EMF and current-limit margin in duty units
-    real inv_speed_tau;
-    real max_counts_per_s;   // encoder_max_radps in counts/s
     real yaw_per_wheel_rad;  // R / C
     TiltThresholds tilt;     // cos² of the tilt limits (core/sensor_checks.h)
     // Time.
@@ -214,9 +213,7 @@ class Controller {
     int32_t last_counts[2];
     real speed_radps[2];
     int32_t odom_counts[2];  // encoder counts at the last Telemetry
-    bool stall_timing[2];
-    uint16_t stall_since_ms[2];
-    int32_t stall_ref_counts[2];
+    StallWatch stall[2];
     Sensed sensed;
     // Faults.
     uint16_t faults_active;
