@@ -465,10 +465,8 @@ GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, u
 }
 
 Pose2 Controller::odometry_increment() const {
-  // Differential-drive odometry over the whole interval as one constant-twist arc, computed only when a
-  // Telemetry is built: path length ds and heading change Δψ from the wheel-angle increments; the
-  // displacement is the arc's chord, of length ds·sin(h)/h at the mean heading h = Δψ/2 (the same as
-  // integrate_exact's ds·[sin Δψ, 1 − cos Δψ]/Δψ, with one division and one sin/cos pair).
+  // The wheel-angle increments since the last Telemetry as one arc (core/telemetry_fields.h), computed
+  // only when a Telemetry is built.
   real dtheta[2];
   for (int s = 0; s < 2; ++s) {
     const uint32_t du =
@@ -476,13 +474,7 @@ Pose2 Controller::odometry_increment() const {
     const real mag = static_cast<real>(count_distance(s_.sensed.encoder_counts[s], s_.odom_counts[s]));
     dtheta[s] = (du > 0x7FFFFFFFu ? -mag : mag) * s_.wheel.rad_per_count;
   }
-  const real ds = 0.5f * p_.geometry.wheel_radius_m * (dtheta[0] + dtheta[1]);
-  const real dpsi = s_.yaw_per_wheel_rad * (dtheta[1] - dtheta[0]);
-  const real h = 0.5f * dpsi;
-  if (h == 0) return Pose2{ds, 0, 0};
-  const real sh = sinf(h);
-  const real chord = ds * sh / h;
-  return Pose2{chord * cosf(h), chord * sh, dpsi};
+  return diff_drive_arc(dtheta[0], dtheta[1], p_.geometry.wheel_radius_m, s_.yaw_per_wheel_rad);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -594,22 +586,9 @@ void Controller::build_telemetry(Message& m) {
   t.odom_dyaw_mrad = proto::to_fixed_i16(inc.yaw_rad, 1000.0f);
   s_.odom_counts[0] = in.encoder_counts[0];
   s_.odom_counts[1] = in.encoder_counts[1];
-  const bool imu_ok = !(s_.faults_active & kFaultImuInvalid) && in.imu_valid;
-  t.gyro_z_mrad_s = imu_ok ? proto::to_fixed_i16(in.gyro_z_radps, 1000.0f) : proto::kNotAvailableI16;
-  for (int i = 0; i < 3; ++i) {
-    t.accel_mm_s2[i] = imu_ok ? proto::to_fixed_i16(in.accel_mps2[i], 1000.0f) : proto::kNotAvailableI16;
-  }
-  if (imu_ok) {
-    const real ax = in.accel_mps2[0], ay = in.accel_mps2[1];
-    const real tilt = atan2f(sqrtf(ax * ax + ay * ay), in.accel_mps2[2]);  // 0..π, telemetry rate only
-    t.tilt_mrad = static_cast<uint16_t>(tilt * 1000.0f + 0.5f);
-  } else {
-    t.tilt_mrad = 0xFFFFu;
-  }
+  encode_imu_fields(t, !(s_.faults_active & kFaultImuInvalid) && in.imu_valid, in.gyro_z_radps, in.accel_mps2);
   t.geiger_counts = s_.geiger_total;
-  t.temperature_cdeg_c = (in.temperature_valid && finite_bits(in.temperature_c))
-                             ? proto::to_fixed_i16(in.temperature_c, 100.0f)
-                             : proto::kNotAvailableI16;
+  t.temperature_cdeg_c = encode_temperature(in.temperature_valid, in.temperature_c);
   t.mode = static_cast<uint8_t>(s_.mode);
   t.status = status_bits();
   t.faults_active = s_.faults_active;

@@ -49,6 +49,7 @@
 #include "core/scan.h"
 #include "core/sensor_checks.h"
 #include "core/speed_loop.h"
+#include "core/telemetry_fields.h"
 
 namespace core {
 
