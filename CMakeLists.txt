@@ -54,7 +54,7 @@ add_library(georover_mission STATIC ${GEOROVER_MISSION_SOURCES})
 target_link_libraries(georover_mission PUBLIC georover_survey georover_nav)
 
 # --- sim: host physics, terrain, fields, sensors, scenarios (double precision, host only) ---------
-file(GLOB GEOROVER_SIM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/sim/*.cpp)
+file(GLOB GEOROVER_SIM_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/sim/*/*.cpp)
 # The shipped scenarios are compiled in, so `georover sim mine_gallery` works from any folder.
 file(GLOB GEOROVER_SCENARIOS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/*.toml)
 set(GEOROVER_EMBEDDED_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/embedded_scenarios.cpp)

@@ -3,11 +3,11 @@
 #include <cmath>
 
 #include "core/kinematics.h"
-#include "sim/geometry.h"
-#include "sim/sensor_imu.h"
-#include "sim/sensor_range.h"
-#include "sim/speed_loop.h"
-#include "sim/vehicle.h"
+#include "sim/world/geometry.h"
+#include "sim/sensors/sensor_imu.h"
+#include "sim/sensors/sensor_range.h"
+#include "sim/run/speed_loop.h"
+#include "sim/vehicle/vehicle.h"
 
 namespace analysis {
 namespace {

@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "core/kinematics.h"
-#include "sim/ground.h"
+#include "sim/world/ground.h"
 #include "telemetry/svg_plot.h"
 
 namespace analysis {

@@ -11,7 +11,7 @@
 #include "analysis/tune.h"
 #include "core/params.h"
 #include "core/pose.h"
-#include "sim/turn.h"
+#include "sim/vehicle/turn.h"
 
 namespace analysis {
 

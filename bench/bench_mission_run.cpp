@@ -8,8 +8,8 @@
 
 #include "apps/georover/cmd_mission.h"
 #include "mission/mission_companion.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

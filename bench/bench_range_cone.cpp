@@ -1,10 +1,10 @@
-// Benchmarks of the range sensor's world query (sim/range_cone.h): one measurement's cast in
+// Benchmarks of the range sensor's world query (sim/sensors/range_cone.h): one measurement's cast in
 // mine_gallery (walls, pillar, rock, a heightmap floor), the default 64-ray cone against the thin ray
 // (fov 0: one ray, the model before the cone), from a pose in the gallery, the beam sweeping.
 #include <benchmark/benchmark.h>
 
-#include "sim/range_cone.h"
-#include "sim/scenario.h"
+#include "sim/sensors/range_cone.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

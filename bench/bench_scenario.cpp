@@ -2,7 +2,7 @@
 // sensor) without and with log records delivered to an observer.
 #include <benchmark/benchmark.h>
 
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 
 namespace {
 

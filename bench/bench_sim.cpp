@@ -3,9 +3,9 @@
 // alone and with the host speed loop, on a PlaneGround.
 #include <benchmark/benchmark.h>
 
-#include "sim/speed_loop.h"
-#include "sim/stability.h"
-#include "sim/vehicle.h"
+#include "sim/run/speed_loop.h"
+#include "sim/vehicle/stability.h"
+#include "sim/vehicle/vehicle.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 #pragma once
 /// \file seismic_trigger.h
-/// The sensor board's seismic trigger: sim::SeismicDetector's algorithm (sim/sensor_vibration.h — band-pass
+/// The sensor board's seismic trigger: sim::SeismicDetector's algorithm (sim/sensors/sensor_vibration.h — band-pass
 /// of each accelerometer axis, floored STA/LTA on the vertical and the horizontal energy, the gate that
 /// disarms on the rover's own motion, confirmation) in float with fixed storage, so that it runs on an
 /// ATmega328P at 100 Hz. The windows are kept as block sums (STA blocks of block_s, LTA blocks of ten STA

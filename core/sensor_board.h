@@ -4,7 +4,7 @@
 /// parts' raw readings to the wire's units, runs the seismic trigger on every accelerometer sample, flags
 /// dropouts and stuck readings per sensor, sequences the soil/water probe (lower, settle, read, raise) and
 /// builds the frames it sends. Portable like the rest of core/: time comes in, bytes go out through a
-/// fixed buffer, no heap. The firmware's board layer (or sim/sensor_board.h) reads the parts and calls step().
+/// fixed buffer, no heap. The firmware's board layer (or sim/sensors/sensor_board.h) reads the parts and calls step().
 #include "core/board_protocol.h"
 #include "core/seismic_trigger.h"
 

@@ -20,9 +20,11 @@ add_compile_options(-O1 -g -Wall -Wextra -Wpedantic)
 file(GLOB CORE_SOURCES CONFIGURE_DEPENDS ${ROOT}/core/*.cpp)
 # What the scenario loader needs: the loader and registry, and the models whose constructors and
 # validate() it calls (the runner is not part of a load).
-set(SIM_SOURCES battery bridge_driver drivetrain fields friction geometry ground pgm scenario scenario_keys scenario_schema
-    sensor_common sensor_encoder sensor_gas sensor_geiger sensor_imu sensor_range sensor_temperature
-    sensor_vibration speed_loop range_cone terrain turn vehicle)
+set(SIM_SOURCES vehicle/battery vehicle/bridge_driver vehicle/drivetrain world/fields vehicle/friction world/geometry
+    world/ground world/pgm scenario/scenario scenario/scenario_keys scenario/scenario_schema sensors/sensor_common
+    sensors/sensor_encoder sensors/sensor_gas sensors/sensor_geiger sensors/sensor_imu sensors/sensor_range
+    sensors/sensor_temperature sensors/sensor_vibration run/speed_loop sensors/range_cone world/terrain vehicle/turn
+    vehicle/vehicle)
 list(TRANSFORM SIM_SOURCES PREPEND ${ROOT}/sim/)
 list(TRANSFORM SIM_SOURCES APPEND .cpp)
 list(APPEND SIM_SOURCES ${ROOT}/nav/stability.cpp)  # the tip-over model sim shares with nav/

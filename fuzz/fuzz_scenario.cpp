@@ -12,7 +12,7 @@
 #include <cmath>
 #include <string>
 
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

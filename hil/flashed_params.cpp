@@ -6,7 +6,7 @@
 #include <cstddef>
 
 #include "core/controller.h"
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 
 namespace hil {
 

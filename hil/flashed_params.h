@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "hil/avr.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace hil {
 

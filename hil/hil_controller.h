@@ -24,7 +24,7 @@
 #include "hil/pins.h"
 #include "hil/twi_devices.h"
 #include "hil/uart_link.h"
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 
 namespace hil {
 

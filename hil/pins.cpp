@@ -4,7 +4,7 @@
 
 #include "firmware/board_pins.h"
 #include "hil/avr.h"
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 
 namespace hil {
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "core/hbridge.h"
-#include "sim/sensor_encoder.h"
+#include "sim/sensors/sensor_encoder.h"
 
 namespace hil {
 

@@ -5,8 +5,8 @@
 
 #include "firmware/vl53l0x.h"
 #include "hil/avr.h"
-#include "sim/runner.h"
-#include "sim/sensor_imu.h"
+#include "sim/run/runner.h"
+#include "sim/sensors/sensor_imu.h"
 
 namespace hil {
 

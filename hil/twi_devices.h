@@ -37,7 +37,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/sensor_range.h"
+#include "sim/sensors/sensor_range.h"
 
 namespace hil {
 

@@ -1,7 +1,7 @@
 #pragma once
 /// \file stability.h
 /// Normal loads on the four wheels and the tip-over margin. Pure (Eigen only): the simulator uses it for
-/// its physics (sim/stability.h forwards here) and the navigation layer for the traversability margin.
+/// its physics (sim/vehicle/stability.h forwards here) and the navigation layer for the traversability margin.
 ///
 /// Frame: the contact-plane frame P of the body: origin at the chassis centre on the plane fitted to the
 /// four contacts, x forward and y left in that plane, z along its normal. The wheels touch at

@@ -16,8 +16,8 @@
 #include "core/kinematics.h"
 #include "nav/calibration.h"
 #include "nav/calibration_run.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 #ifdef GEOROVER_HAVE_HIL
 #include "hil/flashed_params.h"
 #include "hil/hil_controller.h"

@@ -15,8 +15,8 @@
 #include "apps/georover/scenario_arg.h"
 #include "hil/flashed_params.h"
 #include "hil/hil_controller.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 
 namespace georover_cli {
 namespace {

@@ -8,7 +8,7 @@
 
 #include "mission/mission_companion.h"
 #include "nav/grid.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace georover_cli {
 

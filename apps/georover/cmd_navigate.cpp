@@ -25,8 +25,8 @@
 #include "nav/calibration.h"
 #include "nav/map_server.h"
 #include "nav/navigate.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 #include "telemetry/csv_writer.h"
 
 namespace georover_cli {

@@ -8,7 +8,7 @@
 
 #include "nav/grid.h"
 #include "nav/navigate.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace georover_cli {
 

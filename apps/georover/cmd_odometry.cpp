@@ -16,8 +16,8 @@
 #include "apps/georover/stop_signals.h"
 #include "nav/calibration.h"
 #include "nav/odometry_eval.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 
 namespace georover_cli {
 namespace {

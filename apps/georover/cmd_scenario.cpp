@@ -5,7 +5,7 @@
 
 #include "apps/georover/commands.h"
 #include "apps/georover/scenario_arg.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace georover_cli {
 namespace {

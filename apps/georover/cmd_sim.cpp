@@ -17,8 +17,8 @@
 #include "apps/georover/progress.h"
 #include "apps/georover/scenario_arg.h"
 #include "apps/georover/sim_log.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 #include "telemetry/csv_writer.h"
 #include "telemetry/sqlite_log.h"
 

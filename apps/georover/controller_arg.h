@@ -6,8 +6,8 @@
 #include <memory>
 #include <string>
 
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 
 namespace georover_cli {
 

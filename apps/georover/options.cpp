@@ -7,7 +7,7 @@
 #include <memory>
 #include <stdexcept>
 
-#include "sim/scenario_schema.h"
+#include "sim/scenario/scenario_schema.h"
 
 namespace georover_cli {
 namespace {

@@ -59,7 +59,7 @@ const NumericSpec* numeric_spec(const CLI::Option& option);
 inline const NumericSpec kStepTargetSpec{0.01, 1000.0, false, false, false, "rad/s"};  ///< a motor speed step
 inline const NumericSpec kSupplySpec{0.1, 1000.0, false, false, false, "V"};           ///< a supply voltage
 
-/// The spec of a scenario key's number or integer (sim/scenario_keys.cpp) — for CLI options that override
+/// The spec of a scenario key's number or integer (sim/scenario/scenario_keys.cpp) — for CLI options that override
 /// that key, so that both accept the same values. Throws std::logic_error for an unknown key.
 NumericSpec scenario_key_spec(const std::string& key_path);
 

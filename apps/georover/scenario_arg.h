@@ -5,7 +5,7 @@
 /// without ".toml"). When a bare name fits both, the user is told which one is used.
 #include <string>
 
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 namespace georover_cli {
 

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 #include "telemetry/csv_writer.h"
 #include "telemetry/sqlite_log.h"
 
@@ -30,9 +30,13 @@ class LogObserver final : public sim::SimObserver {
     if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
     const auto& cols = sim::sample_columns();
     samples_csv_ = std::make_unique<telemetry::CsvWriter>((fs::path(dir) / "samples.csv").string(), cols);
-    scan_csv_ = std::make_unique<telemetry::CsvWriter>(
-        (fs::path(dir) / "scan.csv").string(),
-        std::vector<std::string>{"t_s", "beam_yaw_b_rad", "range_m", "status", "valid", "hit_x_m", "hit_y_m", "index_pass"});
+    std::vector<std::string> scan_names;
+    std::vector<telemetry::Column> scan_cols;
+    for (const sim::LogColumn& c : sim::scan_columns()) {
+      scan_names.emplace_back(c.name);
+      scan_cols.push_back({c.name, c.sql_type});
+    }
+    scan_csv_ = std::make_unique<telemetry::CsvWriter>((fs::path(dir) / "scan.csv").string(), scan_names);
     events_csv_ = std::make_unique<telemetry::CsvWriter>((fs::path(dir) / "events.csv").string(),
                                                          std::vector<std::string>{"t_s", "kind", "detail"});
     db_ = std::make_unique<telemetry::SqliteLog>((fs::path(dir) / "log.sqlite").string());
@@ -46,8 +50,7 @@ class LogObserver final : public sim::SimObserver {
     std::vector<telemetry::Column> sc_cols;
     for (const auto& c : cols) sc_cols.push_back({c, "REAL"});
     samples_ = db_->create_table("samples", sc_cols);
-    scan_ = db_->create_table("scan", {{"t_s", "REAL"}, {"beam_yaw_b_rad", "REAL"}, {"range_m", "REAL"}, {"status", "INTEGER"},
-                                       {"valid", "INTEGER"}, {"hit_x_m", "REAL"}, {"hit_y_m", "REAL"}, {"index_pass", "INTEGER"}});
+    scan_ = db_->create_table("scan", scan_cols);
     events_ = db_->create_table("events", {{"t_s", "REAL"}, {"kind", "TEXT"}, {"detail", "TEXT"}});
     commit(0.0);
   }
@@ -57,10 +60,10 @@ class LogObserver final : public sim::SimObserver {
     recorded(s.values[0]);
   }
   void on_scan(const sim::ScanRecord& r) override {
-    const double v[8] = {r.t_s, r.beam_yaw_B_rad, r.range_m, double(r.status), r.valid ? 1.0 : 0.0, r.hit_x_m, r.hit_y_m,
-                         r.index ? 1.0 : 0.0};
-    scan_csv_->row(v, 8);
-    db_->insert(scan_, v, 8);
+    double v[sim::kScanColumnCount];
+    const size_t n = sim::scan_values(r, v);
+    scan_csv_->row(v, n);
+    db_->insert(scan_, v, n);
     recorded(r.t_s);
   }
   void on_event(const sim::EventRecord& e) override {

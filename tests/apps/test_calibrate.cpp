@@ -11,8 +11,8 @@
 #include "core/kinematics.h"
 #include "nav/calibration.h"
 #include "nav/calibration_run.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/cli_run.h"
 
 namespace {

@@ -179,7 +179,7 @@ TEST(Cli, SimJsonAndLogs) {
   EXPECT_EQ(std::string(magic), "SQLite format 3");
 }
 
-// Tests that sim --json reports the H-bridge drivers (sim/bridge_driver.h): the peak output current of each
+// Tests that sim --json reports the H-bridge drivers (sim/vehicle/bridge_driver.h): the peak output current of each
 // side, within the 5 A limit with core::Controller in the loop, the hottest junction and the limit and
 // shutdown counters.
 TEST(Cli, SimJsonReportsTheDrivers) {

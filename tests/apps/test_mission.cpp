@@ -14,7 +14,7 @@
 #include <string>
 
 #include "apps/georover/cmd_mission.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/cli_run.h"
 
 namespace {

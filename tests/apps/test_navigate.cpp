@@ -16,8 +16,8 @@
 #include "apps/georover/cmd_navigate.h"
 #include "nav/calibration.h"
 #include "nav/navigate.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 #include "tests/support/cli_run.h"
 
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "core/controller.h"
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 #include "tests/hil/testfw.h"
 
 namespace {

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "core/controller.h"
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 #include "tests/hil/testfw.h"
 
 namespace {
@@ -21,7 +21,7 @@ using hil_test::Track;
 // Flat ground; the encoder and gains settings every test here shares.
 //  - the encoder: the simulator's default 360 quadrature edges per wheel turn; firmware/encoders.h decodes
 //    x2 (both edges of channel A), giving the 180 counts per turn core::ControllerParams assumes.
-//  - send_gains: the companion sends the scenario's kp = 2, ki = 10 (sim/speed_loop.h's tuning for this
+//  - send_gains: the companion sends the scenario's kp = 2, ki = 10 (sim/run/speed_loop.h's tuning for this
 //    drivetrain) with SetPidGains; with the paper's §4.4 gains the wheel speeds take ~40 s to settle.
 std::string base_toml(const std::string& name, double lateral_ratio = 1.0, const std::string& terrain = "",
                       const std::string& friction_extra = "", const std::string& sensors_extra = "") {

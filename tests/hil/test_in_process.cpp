@@ -11,8 +11,8 @@
 #include <string>
 
 #include "core/joystick.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 #include "tests/hil/testfw.h"
 
 namespace {

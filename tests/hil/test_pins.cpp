@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "hil/avr.h"
-#include "sim/runner.h"
-#include "sim/sensor_encoder.h"
+#include "sim/run/runner.h"
+#include "sim/sensors/sensor_encoder.h"
 #include "tests/hil/testfw.h"
 
 namespace {

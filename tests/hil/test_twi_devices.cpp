@@ -11,8 +11,8 @@
 #include "firmware/lm75.h"
 #include "firmware/mpu6050.h"
 #include "firmware/vl53l0x.h"
-#include "sim/runner.h"
-#include "sim/sensor_imu.h"
+#include "sim/run/runner.h"
+#include "sim/sensors/sensor_imu.h"
 #include "tests/hil/testfw.h"
 
 namespace {

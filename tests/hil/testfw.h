@@ -17,7 +17,7 @@
 
 #include "hil/avr.h"
 #include "hil/uart_link.h"
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 
 namespace hil_test {
 

@@ -10,9 +10,9 @@
 #include <random>
 
 #include "core/kinematics.h"
-#include "sim/ground.h"
-#include "sim/speed_loop.h"
-#include "sim/vehicle.h"
+#include "sim/world/ground.h"
+#include "sim/run/speed_loop.h"
+#include "sim/vehicle/vehicle.h"
 #include "synthetic.h"
 
 namespace {

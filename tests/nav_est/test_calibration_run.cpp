@@ -8,8 +8,8 @@
 #include <string>
 
 #include "core/kinematics.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

@@ -11,9 +11,9 @@
 
 #include "core/kinematics.h"
 #include "nav/navigate.h"
-#include "sim/ground.h"
-#include "sim/speed_loop.h"
-#include "sim/vehicle.h"
+#include "sim/world/ground.h"
+#include "sim/run/speed_loop.h"
+#include "sim/vehicle/vehicle.h"
 #include "synthetic.h"
 
 namespace {

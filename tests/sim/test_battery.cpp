@@ -1,5 +1,5 @@
 // Tests of sim/battery: open-circuit voltage table, bus-voltage sag under a power load, SoC integration.
-#include "sim/battery.h"
+#include "sim/vehicle/battery.h"
 
 #include <gtest/gtest.h>
 

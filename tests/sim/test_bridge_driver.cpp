@@ -1,7 +1,7 @@
 // Tests of sim/bridge_driver: the side's H-bridge limits its output current (driving and braking), heats
 // to thermal shutdown, opens its outputs and recovers; and the same in whole runs with core::Controller in
 // the loop. Expected values are worked out by hand in the comments (docs/vehicle-model.md, "Motor driver").
-#include "sim/bridge_driver.h"
+#include "sim/vehicle/bridge_driver.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 
@@ -72,13 +72,15 @@ TEST(BridgeDriver, FullReverseAndShortBrakeStayWithinTheLimit) {
   for (const double brake_v : {-12.0, 0.0}) {
     const sim::PlaneGround flat(0.8, 0.02);
     sim::Vehicle v(sim::VehicleParams{}, flat);
-    v.mutable_state().vx_mps = 10.7 * v.wheel_radius_m();
-    v.mutable_state().wheel_speed_radps = {10.7, 10.7, 10.7, 10.7};
+    sim::VehicleState s0 = v.state();
+    s0.vx_mps = 10.7 * v.wheel_radius_m();
+    s0.wheel_speed_radps = {10.7, 10.7, 10.7, 10.7};
+    v.set_state(s0);
     sim::BridgeDriver left(sim::BridgeDriverParams{}, sim::VehicleParams{}, 0, 1, 25.0, kDt);
     sim::BridgeDriver right(sim::BridgeDriverParams{}, sim::VehicleParams{}, 2, 3, 25.0, kDt);
     double peak = 0.0, peak_ideal_motor = 0.0;
     sim::Vehicle ideal(sim::VehicleParams{}, flat);
-    ideal.mutable_state() = v.state();
+    ideal.set_state(v.state());
     for (int k = 0; k < 300; ++k) {
       sim::VehicleInput in;
       in.voltage_v = {brake_v, brake_v, brake_v, brake_v};
@@ -105,8 +107,10 @@ TEST(BridgeDriver, FullReverseAndShortBrakeStayWithinTheLimit) {
 TEST(BridgeDriver, OverloadHeatsToShutdownOpensAndRecovers) {
   const sim::PlaneGround flat(0.8, 0.02);
   sim::Vehicle v(sim::VehicleParams{}, flat);
-  v.mutable_state().wheel_speed_radps = {3.0, 3.0, 3.0, 3.0};
-  v.mutable_state().motor_current_a = {2.5, 2.5, 2.5, 2.5};
+  sim::VehicleState s0 = v.state();
+  s0.wheel_speed_radps = {3.0, 3.0, 3.0, 3.0};
+  s0.motor_current_a = {2.5, 2.5, 2.5, 2.5};
+  v.set_state(s0);
   sim::BridgeDriver d(sim::BridgeDriverParams{}, sim::VehicleParams{}, 0, 1, 25.0, kDt);
   int k = 0;
   while (!d.shutdown() && k < 10000) {

@@ -1,6 +1,6 @@
 // Tests of sim/drivetrain: the default gearmotor's figures (docs/vehicle-model.md), the paper motor's
 // weakness, and the exact discretisation against a fine reference integration.
-#include "sim/drivetrain.h"
+#include "sim/vehicle/drivetrain.h"
 
 #include <gtest/gtest.h>
 

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sim/fields.h"
+#include "sim/world/fields.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 // Tests of sim/friction: the regularised Coulomb contact force, its frozen-damping form, rolling
 // resistance and the creep speed of a held contact.
-#include "sim/friction.h"
+#include "sim/vehicle/friction.h"
 
 #include <gtest/gtest.h>
 #include <rapidcheck.h>

@@ -8,7 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "sim/geometry.h"
+#include "sim/world/geometry.h"
 
 namespace {
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sim/pgm.h"
+#include "sim/world/pgm.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 // Tests of sim/range_cone: the VL53L0X's cone of view in the world — its rays, the signal weighting,
 // partial targets, and the ground (plane and heightmap) rising into the beam.
-#include "sim/range_cone.h"
+#include "sim/sensors/range_cone.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Tests of sim/runner: determinism, the pipeline's outputs, collisions, and the recorded columns.
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 
 #include <gtest/gtest.h>
 
@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "sim/fields.h"
-#include "sim/scenario.h"
-#include "sim/sensor_imu.h"
-#include "sim/sensor_vibration.h"
+#include "sim/world/fields.h"
+#include "sim/scenario/scenario.h"
+#include "sim/sensors/sensor_imu.h"
+#include "sim/sensors/sensor_vibration.h"
 
 namespace {
 

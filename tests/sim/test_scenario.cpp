@@ -1,6 +1,6 @@
 // Tests of sim/scenario and sim/scenario_schema: shipped scenarios load; every kind of malformed input
 // is reported as file:line: key: message; defaults come from the registry.
-#include "sim/scenario.h"
+#include "sim/scenario/scenario.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 // Tests of sim/scripted_companion: the drive's schedule, and the scripted companion driven through the
 // companion::Companion interface (advance / take_tx / receive), as Simulation drives it. Its per-tick
 // behaviour is tested in tests/hil/test_in_process.cpp (ScriptedCompanion.*).
-#include "sim/scripted_companion.h"
+#include "sim/run/scripted_companion.h"
 
 #include <gtest/gtest.h>
 
 #include <vector>
 
-#include "sim/runner.h"
+#include "sim/run/runner.h"
 
 namespace {
 

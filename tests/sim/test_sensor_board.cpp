@@ -1,5 +1,5 @@
-// Tests of the simulated sensor board (sim/sensor_board.h) and of its bytes reaching a companion in a run.
-#include "sim/sensor_board.h"
+// Tests of the simulated sensor board (sim/sensors/sensor_board.h) and of its bytes reaching a companion in a run.
+#include "sim/sensors/sensor_board.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "companion/board_link.h"
-#include "sim/runner.h"
-#include "sim/scenario.h"
+#include "sim/run/runner.h"
+#include "sim/scenario/scenario.h"
 
 namespace {
 

@@ -1,5 +1,5 @@
 // Tests of sim/sensor_common: seeds, random numbers, the sample clock, the fault injector and the lag.
-#include "sim/sensor_common.h"
+#include "sim/sensors/sensor_common.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // Tests of sim/sensor_encoder: counts from angles, quadrature levels, missed counts and faults.
-#include "sim/sensor_encoder.h"
+#include "sim/sensors/sensor_encoder.h"
 
 #include <gtest/gtest.h>
 #include <rapidcheck.h>

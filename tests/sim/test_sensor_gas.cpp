@@ -1,6 +1,6 @@
 // Tests of sim/sensor_gas: the MQ power-law curve, divider, ADC, lag, warm-up, noise, faults, and the
 // electrochemical O2 cell.
-#include "sim/sensor_gas.h"
+#include "sim/sensors/sensor_gas.h"
 
 #include <gtest/gtest.h>
 

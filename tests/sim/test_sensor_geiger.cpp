@@ -1,5 +1,5 @@
 // Tests of sim/sensor_geiger: Poisson intervals, dead time, count statistics, faults, determinism.
-#include "sim/sensor_geiger.h"
+#include "sim/sensors/sensor_geiger.h"
 
 #include <gtest/gtest.h>
 

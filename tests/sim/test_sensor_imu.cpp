@@ -1,6 +1,6 @@
 // Tests of sim/sensor_imu: noise and bias statistics, random walk, saturation, quantisation and
 // registers, inclination, faults and determinism.
-#include "sim/sensor_imu.h"
+#include "sim/sensors/sensor_imu.h"
 
 #include <gtest/gtest.h>
 #include <rapidcheck.h>

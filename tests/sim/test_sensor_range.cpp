@@ -1,6 +1,6 @@
 // Tests of sim/sensor_range: the VL53L0X model (noise, statuses, timing), the stepper with its index
 // magnet, and the §4.13 scanning loop.
-#include "sim/sensor_range.h"
+#include "sim/sensors/sensor_range.h"
 
 #include <gtest/gtest.h>
 

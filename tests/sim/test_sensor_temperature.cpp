@@ -1,6 +1,6 @@
 // Tests of sim/sensor_temperature: DS18B20 resolution, raw values, conversion-time rate limit, lag,
 // noise, range and faults.
-#include "sim/sensor_temperature.h"
+#include "sim/sensors/sensor_temperature.h"
 
 #include <gtest/gtest.h>
 

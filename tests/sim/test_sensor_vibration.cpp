@@ -1,5 +1,5 @@
 // Tests of sim/sensor_vibration: ring buffer, window sums, RMS/peak of |f| − g, and STA/LTA.
-#include "sim/sensor_vibration.h"
+#include "sim/sensors/sensor_vibration.h"
 
 #include <gtest/gtest.h>
 
@@ -9,9 +9,9 @@
 #include <functional>
 #include <stdexcept>
 
-#include "sim/fields.h"
-#include "sim/sensor_common.h"
-#include "sim/sensor_imu.h"
+#include "sim/world/fields.h"
+#include "sim/sensors/sensor_common.h"
+#include "sim/sensors/sensor_imu.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 // Tests of sim/speed_loop: tracking, per-side coupling, bus-voltage limits and anti-windup, and the
 // front/rear "wheel fight" that independent per-wheel loops cause on a skid-steer body.
-#include "sim/speed_loop.h"
+#include "sim/run/speed_loop.h"
 
 #include <gtest/gtest.h>
 

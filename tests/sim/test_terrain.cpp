@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "sim/terrain.h"
+#include "sim/world/terrain.h"
 
 namespace {
 

@@ -2,7 +2,7 @@
 // (a) the kinematic limit and the analytic ICR coefficient χ = 1 + (k_y/k_x)(2a/C)² at low speed,
 // (b) realistic friction: radius above the kinematic 1.32 m, ICRs that shift with speed and curvature,
 // checked against an independent quasi-static solution of the steady-turn force balance.
-#include "sim/turn.h"
+#include "sim/vehicle/turn.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Tests of sim/vehicle: rest, straight driving, battery sag, sliding and holding on slopes, tipping on a
 // cross slope, load transfer, stability of the integrator for the stiff friction, and determinism.
 // Expectations are derived by hand in the comments (docs/vehicle-model.md has the same derivations).
-#include "sim/vehicle.h"
+#include "sim/vehicle/vehicle.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "sim/speed_loop.h"
+#include "sim/run/speed_loop.h"
 
 namespace {
 
@@ -307,11 +307,12 @@ TEST(Vehicle, IntegratorIsDissipativeAtAnyStep) {
     sim::VehicleParams pi = p;
     pi.contact_max_iterations = iterations;
     sim::Vehicle v(pi, flat);
-    sim::VehicleState& s = v.mutable_state();
+    sim::VehicleState s = v.state();
     s.vx_mps = 1.2;
     s.vy_mps = -0.4;
     s.omega_radps = 3.0;
     s.wheel_speed_radps = {18.0, -7.0, 0.0, 25.0};
+    v.set_state(s);
     double e_prev = v.kinetic_energy_j();
     int increases = 0;
     for (int k = 0; k < int(5.0 / dt); ++k) {
@@ -411,9 +412,10 @@ TEST(Vehicle, BrakingTipsOverTheFrontOnlyAboveMuOfAOverH) {
   for (double mu : {0.78, 0.95}) {
     const sim::PlaneGround flat(mu, 0.02);
     sim::Vehicle v(sim::VehicleParams{}, flat);
-    sim::VehicleState& s0 = v.mutable_state();
+    sim::VehicleState s0 = v.state();
     s0.vx_mps = 0.9;
     s0.wheel_speed_radps = {12.0, 12.0, 12.0, 12.0};
+    v.set_state(s0);
     double t_tip = -1, peak = 0;
     for (int k = 0; k < 300 && t_tip < 0; ++k) {
       const double vx = v.state().vx_mps;
@@ -472,7 +474,11 @@ TEST(Vehicle, SidewaysPushSlidesOutAtMuG) {
   const sim::PlaneGround flat(mu, 0.02);
   sim::Vehicle v(sim::VehicleParams{}, flat);
   for (int k = 0; k < 100; ++k) v.step(held());
-  v.mutable_state().vy_mps = v0;
+  {
+    sim::VehicleState s_init = v.state();
+    s_init.vy_mps = v0;
+    v.set_state(s_init);
+  }
   double t_stop = -1, worst = 0;
   for (int k = 0; k < 300; ++k) {
     v.step(held());
@@ -495,7 +501,11 @@ TEST(Vehicle, LongStepIsBackwardEulerOfCoulomb) {
   const double mu = 0.7, h = 0.02, eps = 1e-3, kappa = mu * kG * h;
   const sim::PlaneGround flat(mu, 0.02);
   sim::Vehicle v(sim::VehicleParams{}, flat);
-  v.mutable_state().vx_mps = 0.4;
+  {
+    sim::VehicleState s_init = v.state();
+    s_init.vx_mps = 0.4;
+    v.set_state(s_init);
+  }
   double expected = 0.4;
   for (int k = 0; k < 4; ++k) {
     double lo = 0.0, hi = expected;  // the root lies in [0, v] (the left side is increasing in v⁺)
@@ -527,11 +537,12 @@ TEST(Vehicle, ContactForcesNeverExceedCoulombLimit) {
     sim::VehicleParams p;
     p.friction.lateral_ratio = lat;
     sim::Vehicle v(p, ground);
-    sim::VehicleState& s0 = v.mutable_state();
+    sim::VehicleState s0 = v.state();
     s0.vx_mps = 3.0 * (uni(rng) - 0.5);
     s0.vy_mps = 2.0 * (uni(rng) - 0.5);
     s0.omega_radps = 8.0 * (uni(rng) - 0.5);
     for (double& w : s0.wheel_speed_radps) w = 40.0 * (uni(rng) - 0.5);
+    v.set_state(s0);
     const double dt = std::pow(10.0, -4.0 + 2.3 * uni(rng));
     sim::VehicleInput in;
     for (int k = 0; k < 300; ++k) {

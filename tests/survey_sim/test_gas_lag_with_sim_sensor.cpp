@@ -1,4 +1,4 @@
-// The companion's gas pipeline (survey/gas.h) against the simulator's MQ-4 model (sim/sensor_gas.h): the
+// The companion's gas pipeline (survey/gas.h) against the simulator's MQ-4 model (sim/sensors/sensor_gas.h): the
 // sensor's voltage, quantised by the ADC as the firmware reads it, becomes a concentration whose peak is placed
 // where the rover met the gas, not a response time later.
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "sim/sensor_gas.h"
+#include "sim/sensors/sensor_gas.h"
 #include "survey/gas.h"
 
 namespace {

@@ -1,4 +1,4 @@
-// The plume fit (survey/plume_fit.h) against the simulator's planar plume (sim/fields.h): readings taken along
+// The plume fit (survey/plume_fit.h) against the simulator's planar plume (sim/world/fields.h): readings taken along
 // a drift that passes beside a source in a draught. The symmetric bump (survey/field_fit.h) is centred
 // downwind; the plume fit places the source and says which way the draught blows.
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/fields.h"
+#include "sim/world/fields.h"
 #include "survey/field_fit.h"
 #include "survey/plume_fit.h"
 
