@@ -28,13 +28,16 @@
 /// open-loop duty by default, see ControllerParams::manual_closed_loop; armed only once the stick has been
 /// seen centred), AUTO (wheel-speed or (v, ω) setpoints over serial, closed-loop PID per side; slowing down
 /// when the link falls silent, HOLD after command_timeout_ms), HOLD (entered from any mode: a still-turning
-/// side is first braked with reverse voltage, see ControllerParams::hold_reverse_duty; then each side holds
-/// its encoder position against a slope, see hold_position_duty_max).
+/// side is first braked against its motion — at the back-EMF of its ground speed less hold_brake_current_a's
+/// I·R/n, or hold_reverse_duty without the IMU — then each side holds its encoder position against a slope:
+/// core/hold_policy.h).
 ///
 /// Closed loop: per side, speed from encoder count differences over the control period, low-pass filtered,
 /// core::Pid in volts at control_period_us (≥ 200 Hz by default), volts → duty (·255/supply), slew limit,
-/// deadband compensation and the TA6586 pin encoding (core::bridge_encode). A zero setpoint is a stop: the
-/// command slews to 0 (a braking command is taken off at once) and the bridge brakes; the PID is reset.
+/// deadband compensation and the TA6586 pin encoding (core::bridge_encode). A zero setpoint is a stop: a
+/// command against the wheels' motion is cut to 0 at once (a driving one slews to 0) and the bridge brakes;
+/// the PID is reset. The parts: core/speed_loop.h (speed estimate, stall, link slowdown),
+/// core/hold_policy.h (HOLD), core/sensor_checks.h (sensor failsafes), core/telemetry_fields.h.
 ///
 /// Memory: all storage inside the object (no heap); sizeof is reported by scripts/controller-avr-size.
 #include "core/controller_io.h"

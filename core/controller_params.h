@@ -41,8 +41,8 @@ struct ControllerParams {
   /// mixed commands ±255 scale setpoints ±manual_max_speed_radps under PID (zero = brake).
   bool manual_closed_loop = false;
   /// Open-loop MANUAL: a centred stick brakes (motor shorted) once the command has slewed to zero, so the
-  /// rover stops and holds on a slope. false = the paper's sketch: centred coasts (both inputs LOW; the
-  /// simulated rover rolls ~4.5 s, ~2 m, from 0.9 m/s on flat ground).
+  /// rover stops and holds on a slope. false = the paper's sketch: centred coasts (both inputs LOW: the
+  /// rover rolls on for seconds; figures in the README's MANUAL test).
   bool manual_centred_brakes = true;
   real manual_max_speed_radps = 20.0f;   ///< full stick in closed-loop MANUAL (rad/s), > 0
   /// Leave BOOT for MANUAL by itself once the joystick reads centred (for a robot without a companion,
@@ -225,8 +225,8 @@ GEOROVER_CONSTEXPR14 ControllerParamError validate_with(const ControllerParams& 
 }  // namespace detail
 
 /// validate() at compile time (C++14): the firmware asserts its flashed parameters with it and then
-/// constructs the controller with CompileTimeValidated, so that the run-time checks (~0.7 KB of AVR code)
-/// are not linked. Same result as validate() for every input (tests/core checks it on random parameters).
+/// constructs the controller with CompileTimeValidated, so that the run-time checks are not linked. Same
+/// result as validate() for every input (tests/core checks it on random parameters).
 GEOROVER_CONSTEXPR14 ControllerParamError validate_constexpr(const ControllerParams& p) {
   return detail::validate_with<detail::ConstexprChecks>(p);
 }

@@ -44,7 +44,7 @@ struct ParamsFromFlash {
 };
 
 #if __cplusplus >= 201402L
-// Checked here, so the run-time validation (~0.7 KB) is not linked.
+// Checked here, so the run-time validation is not linked.
 static_assert(core::validate_constexpr(kParams) == core::ControllerParamError::kOk,
               "the flashed ControllerParams must be valid");
 core::Controller g_ctrl(ParamsFromFlash().p, core::CompileTimeValidated{});
