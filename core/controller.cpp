@@ -122,13 +122,10 @@ GEOROVER_OUT_OF_LINE void Controller::set_condition(uint16_t bit, bool present) 
 }
 
 void Controller::enter_mode(Mode m) {
-  // Braking and hill hold on entering HOLD from any other mode (BOOT too: a rover parked on a slope at
-  // power-up must stand), never on a tilt fault (then the motors go off at once). The next control tick
-  // decides per side (active_braking_tick): a side still turning is braked first, a side at rest holds
-  // its position at once; the accelerometer's forward reading now is the baseline that removes the
-  // slope's g·sin θ from the integration.
-  const bool brake = m == Mode::kHold && s_.mode != Mode::kHold &&
-                     (p_.hold_reverse_duty != 0 || p_.hold_position_duty_max != 0) && !(s_.faults_active & kFaultTilt);
+  // HOLD's braking and hill hold start here (core/mode_policy.h, core/hold_policy.h): the next control
+  // tick decides per side; the accelerometer's forward reading now is the slope's pull when the
+  // ground-speed observer does not run.
+  const bool brake = hold_brakes_on_entry(p_, s_.mode, m, s_.faults_active & kFaultTilt);
   hold_enter(s_.hold, brake, s_.mode == Mode::kBoot, s_.sensed.accel_mps2[0], ms16());
   s_.mode = m;
   s_.manual_armed = false;
@@ -210,17 +207,8 @@ void Controller::handle_command(const Message& m) {
       break;
     case MsgType::kHeartbeat: always_ack = false; break;
     case MsgType::kSetMode: {
-      const uint8_t v = m.set_mode.mode;
-      if (v < static_cast<uint8_t>(Mode::kManual) || v > static_cast<uint8_t>(Mode::kHold)) {
-        r = AckResult::kBadValue;
-        break;
-      }
-      const Mode want = static_cast<Mode>(v);
-      if (want != Mode::kHold && (!ok_params || (s_.faults_latched & kFaultTilt))) {
-        r = AckResult::kRefused;
-        break;
-      }
-      if (want != s_.mode) enter_mode(want);
+      r = set_mode_verdict(m.set_mode.mode, ok_params, s_.faults_latched);
+      if (r == AckResult::kOk && static_cast<Mode>(m.set_mode.mode) != s_.mode) enter_mode(static_cast<Mode>(m.set_mode.mode));
       break;
     }
     case MsgType::kSetPidGains: {
@@ -314,14 +302,12 @@ const ControllerOutputs& Controller::step(const ControllerInputs& in) {
   }
 
   check_sensors(in);
-  if (s_.mode == Mode::kAuto && since_ms(s_.last_cmd_ms) >= p_.command_timeout_ms) {
-    raise_event(kFaultCommandTimeout);
-    enter_mode(Mode::kHold);
-  }
-  if (s_.mode == Mode::kBoot && p_.boot_to_manual && joystick_centred(in)) {
-    enter_mode(Mode::kManual);
-  }
-  if (s_.mode == Mode::kManual && joystick_centred(in)) {
+  // The stick matters only in BOOT and MANUAL (its test costs loop time: not on every loop).
+  const bool centred = (s_.mode == Mode::kBoot || s_.mode == Mode::kManual) && joystick_centred(in);
+  const ModeStep ms = mode_step(s_.mode, p_, since_ms(s_.last_cmd_ms), centred);
+  if (ms.command_timeout) raise_event(kFaultCommandTimeout);
+  if (ms.next != s_.mode) enter_mode(ms.next);
+  if (ms.arm_manual) {
     s_.manual_armed = true;
     // The operator letting go of the stick acknowledges a stall (a robot without a companion cannot send
     // ClearFaults); the side drives again on the next push.

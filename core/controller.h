@@ -46,6 +46,7 @@
 #include "core/hold_policy.h"
 #include "core/joystick.h"
 #include "core/kinematics.h"
+#include "core/mode_policy.h"
 #include "core/pid.h"
 #include "core/pose.h"
 #include "core/protocol.h"
