@@ -133,7 +133,7 @@ class Controller {
   real brake_speed_estimate_mps() const { return s_.hold.brake_v_mps; }
   /// The ground-speed observer's slow part of the forward specific force (m/s²): g·sin θ on a slope.
   real accel_bias_estimate_mps2() const { return s_.hold.accel_bias_mps2; }
-  /// True while side 0 (left) or 1 (right) is braked with reverse voltage after entering HOLD.
+  /// True while side 0 (left) or 1 (right) is braked against its motion after entering HOLD.
   bool active_braking(uint8_t side) const {
     return s_.hold.active_brake == kHoldBrakeStarting || ((s_.hold.active_brake >> (side & 1u)) & 1u);
   }

@@ -89,7 +89,7 @@ enum StatusBit : uint8_t {
   kStatusConsole = 1u << 2,      ///< console (text) output instead of binary frames
   kStatusClosedLoop = 1u << 3,   ///< the wheels are under PID speed control now
   kStatusLoopOk = 1u << 4,       ///< the last step was healthy (loop_ok)
-  kStatusActiveBraking = 1u << 5, ///< HOLD: a side is being braked with reverse voltage
+  kStatusActiveBraking = 1u << 5, ///< HOLD: a side is being braked against its motion
   kStatusLinkSlowdown = 1u << 6,  ///< AUTO: no command for link_slowdown_ms, slowing down before the timeout
   kStatusCurrentLimit = 1u << 7,  ///< a side's command was cut to keep its bridge's current under the limit
 };
