@@ -99,9 +99,10 @@ struct ControllerParams {
   /// bridge_current_limit_a — in every mode but BOOT, braking included: a shorted motor turning fast draws
   /// E/R, so a stop from speed brakes with a reduced forward voltage instead of a short or full reverse.
   /// Motor defaults: the simulator's default 12 V 50:1 gearmotor (R 1.5 Ω, Ke·G = 0.6 V·s/rad at the wheel),
-  /// two per TA6586. The limit is off by default until the braking and hill-hold are retuned under it: with it
-  /// on, the stop after a silent link and HOLD at speed take longer than today's tested figures (README).
-  real bridge_current_limit_a = 0.0f;        ///< current limit of one bridge, all its motors together (A), ≥ 0; 0 = off
+  /// two per TA6586. 8 A by default: above HOLD's 7 A back-EMF braking (hold_brake_current_a), so the stops
+  /// keep their figures, while a start from rest (4 A per motor with the ideal bridge, more with a heavier
+  /// payload) and a braking by full reverse (21 A) are bounded (README: the HOLD figures with and without it).
+  real bridge_current_limit_a = 8.0f;        ///< current limit of one bridge, all its motors together (A), ≥ 0; 0 = off
   real motor_resistance_ohm = 1.5f;          ///< armature resistance of one motor (Ω), > 0
   real motor_back_emf_v_per_radps = 0.6f;    ///< back-EMF per rad/s of WHEEL speed, Ke·G (V·s/rad), ≥ 0
   uint8_t motors_per_bridge = 2;             ///< motors in parallel on one bridge (-), ≥ 1

@@ -10,17 +10,29 @@ namespace {
 constexpr real kGroundSpeedTau_s = 0.1f;
 
 uint16_t since(uint16_t now_ms, uint16_t t0_ms) { return static_cast<uint16_t>(now_ms - t0_ms); }
+
+// cmd within the back-EMF e (duty units) ± the current limit's margin, and within ±255.
+int16_t limited_to_emf(const HoldConstants& k, int16_t cmd, int32_t e) {
+  const int32_t m = k.current_margin_duty;
+  return static_cast<int16_t>(clamp_i32(clamp_i32(cmd, e - m, e + m), -kCommandMax, kCommandMax));
+}
 }  // namespace
 
 HoldConstants hold_constants(const ControllerParams& p) {
   HoldConstants k;
   k.duty_per_volt = static_cast<real>(kCommandMax) / p.supply_voltage_v;
   k.emf_duty_per_radps = p.motor_back_emf_v_per_radps * k.duty_per_volt;
+  // Duty per ampere of one bridge: I·R/n of its n parallel motors; at most 2·255 (any larger margin bounds
+  // nothing), so that a huge current cannot overflow the rounding.
+  const real duty_per_a = p.motor_resistance_ohm * k.duty_per_volt / static_cast<real>(p.motors_per_bridge);
+  const real most = static_cast<real>(2 * kCommandMax);
   // At least one duty step, so that a tiny limit still lets the motors be driven.
-  const real margin =
-      p.bridge_current_limit_a * p.motor_resistance_ohm * k.duty_per_volt / static_cast<real>(p.motors_per_bridge);
-  k.current_margin_duty =
-      p.bridge_current_limit_a > 0 ? static_cast<int16_t>(clamp_i32(round_scaled(margin, 1.0f), 1, 2 * kCommandMax)) : 0;
+  k.current_margin_duty = p.bridge_current_limit_a > 0
+                              ? static_cast<int16_t>(clamp_i32(round_scaled(min_of(p.bridge_current_limit_a * duty_per_a, most), 1.0f), 1, 2 * kCommandMax))
+                              : 0;
+  // Divisions done once here, not in every braking tick (a float division costs the AVR ~30 µs).
+  k.brake_margin_duty = round_scaled(min_of(p.hold_brake_current_a * duty_per_a, most), 1.0f);
+  k.emf_duty_per_mps = k.emf_duty_per_radps / p.geometry.wheel_radius_m;
   return k;
 }
 
@@ -132,9 +144,8 @@ GEOROVER_OUT_OF_LINE void hold_braking_tick(HoldState& h, const ControllerParams
       if (!stalled) hold_start_position(h, p, s, in.now_ms);
     } else if (follow_emf) {
       // E(ground speed) − I·R/n against the motion, at most hold_reverse_duty of reverse.
-      const int32_t e = round_scaled(u / p.geometry.wheel_radius_m, k.emf_duty_per_radps);
-      const int32_t m = round_scaled(p.hold_brake_current_a * p.motor_resistance_ohm / static_cast<real>(p.motors_per_bridge),
-                                     k.duty_per_volt);
+      const int32_t e = round_scaled(u, k.emf_duty_per_mps);
+      const int32_t m = k.brake_margin_duty;
       cmd[s] = static_cast<int16_t>(negative ? clamp_i32(e + m, -kCommandMax, p.hold_reverse_duty)
                                              : clamp_i32(e - m, -p.hold_reverse_duty, kCommandMax));
     } else {
@@ -180,19 +191,17 @@ void bridge_current_limit_tick(HoldState& h, const ControllerParams& p, const Ho
     // when usable): the filtered encoder speed lags the stop and reads quantised counts, so it would brake
     // with less than the limit at first and drive on backwards at the end. Full reverse thus becomes
     // E − I·R/n: a forward voltage below E while E is large, reverse once it is small.
-    real w = speed_radps[s];
-    if ((h.active_brake & bit) && h.brake_imu)
-      w = hold_side_speed(h, p.geometry.track_m, s, speed_radps[s], gyro_z_radps) / p.geometry.wheel_radius_m;
-    const int16_t c = bridge_current_limited(k, cmd[s], w);
+    const int32_t e = (h.active_brake & bit) && h.brake_imu
+                          ? round_scaled(hold_side_speed(h, p.geometry.track_m, s, speed_radps[s], gyro_z_radps), k.emf_duty_per_mps)
+                          : round_scaled(speed_radps[s], k.emf_duty_per_radps);
+    const int16_t c = limited_to_emf(k, cmd[s], e);
     if (c != cmd[s]) h.current_limited |= bit;
     cmd[s] = c;
   }
 }
 
 int16_t bridge_current_limited(const HoldConstants& k, int16_t cmd, real wheel_radps) {
-  const int32_t e = round_scaled(wheel_radps, k.emf_duty_per_radps);  // back-EMF (duty units)
-  const int32_t m = k.current_margin_duty;
-  return static_cast<int16_t>(clamp_i32(clamp_i32(cmd, e - m, e + m), -kCommandMax, kCommandMax));
+  return limited_to_emf(k, cmd, round_scaled(wheel_radps, k.emf_duty_per_radps));
 }
 
 }  // namespace core

@@ -46,6 +46,8 @@ struct HoldConstants {
   real duty_per_volt;            ///< 255 / supply
   real emf_duty_per_radps;       ///< back-EMF per wheel rad/s, in duty units
   int16_t current_margin_duty;   ///< |V − E| allowed by the bridge current limit (duty), 0 = no limit
+  real emf_duty_per_mps;         ///< back-EMF per m/s of ground speed under a side, in duty units
+  int16_t brake_margin_duty;     ///< I·R/n of hold_brake_current_a (duty)
 };
 
 /// HoldConstants of valid parameters.

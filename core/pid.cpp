@@ -62,10 +62,14 @@ real Pid::update(real setpoint, real measurement, real dt_s) {
   const real error = setpoint - measurement;
   accumulate_integral(config_.gains.ki * error * dt_s);
   // Derivative of −measurement equals de/dt while the setpoint holds, without the kick when it steps.
-  const real raw_derivative = -(measurement - last_measurement_) / dt_s;
-  const real tau = config_.derivative_filter_tau_s;
-  const real alpha = tau > 0 ? dt_s / (tau + dt_s) : 1.0f;
-  derivative_ += alpha * (raw_derivative - derivative_);
+  if (dt_s != factors_dt_s_) {
+    const real tau = config_.derivative_filter_tau_s;
+    factors_dt_s_ = dt_s;
+    inv_dt_ = 1.0f / dt_s;
+    alpha_ = tau > 0 ? dt_s / (tau + dt_s) : 1.0f;
+  }
+  const real raw_derivative = -(measurement - last_measurement_) * inv_dt_;
+  derivative_ += alpha_ * (raw_derivative - derivative_);
   last_measurement_ = measurement;
   output_ = clamp(config_.gains.kp * error + integral_ + config_.gains.kd * derivative_, config_.output_min,
                   config_.output_max);

@@ -256,7 +256,10 @@ void CalibrationCompanion::advance(double t_s) {
       Twist2d tw = ideal_twist(link_.config(), ph.left_radps, ph.right_radps);
       tw.omega_radps /= ekf_.params().slip.chi;
       const SafetyResult check = check_twist(p_.safety, pose(), tw, points_W_);
-      if (check.action == SafetyAction::kStopped) {
+      // The pattern's wheel speeds are its measurement: a twist the check would slow cannot be driven as
+      // planned, and slowing it would only delay the stop. So the pattern stops as soon as the rover could no
+      // longer stop before the point at full speed (slowed), not when the point is already reached (stopped).
+      if (check.action != SafetyAction::kClear) {
         result_.blocking_phase = phase_;
         if (check.blocking_point >= 0) result_.blocking_point_W = points_W_[static_cast<size_t>(check.blocking_point)];
         finish(CalibrationStatus::kStopped,

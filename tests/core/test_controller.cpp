@@ -1466,10 +1466,13 @@ TEST(Controller, ResetFlagsInTelemetry) {
   EXPECT_TRUE(ev.front().fault_event.raised & core::kFaultReset);
 }
 
-// Tests the RAM budget on the host build (the AVR size is reported by scripts/controller-avr-size).
+// Tests the RAM budget on the host build (the AVR size is reported by scripts/controller-avr-size). 832 B:
+// 800 until the PIDs kept 1/dt and their filter factor (12 B each) and the hold constants the braking's
+// (8 B), which took two float divisions per PID and two per braking side out of every control tick
+// (the worst loop at real bus timing 2,312 -> 2,180 us); the AVR's static RAM is 1,065 B of its 1,228 B goal.
 TEST(Controller, FitsTheRamBudget) {
   std::printf("sizeof(core::Controller) = %zu B on this host\n", sizeof(Controller));
-  EXPECT_LE(sizeof(Controller), 800u);
+  EXPECT_LE(sizeof(Controller), 832u);
 }
 
 }  // namespace

@@ -213,4 +213,23 @@ TEST(HoldPolicy, CurrentLimitKeepsTheCommandNearTheBackEmf) {
   EXPECT_EQ(core::hold_constants(p).current_margin_duty, 0) << "off";
 }
 
+// Tests the constants the braking ticks use instead of dividing: the brake margin is hold_brake_current_a's
+// I·R/n (7 A · 1.5 Ω / 2 = 5.25 V = 112 duty at 12 V), the back-EMF per m/s is that per wheel rad/s over
+// the wheel radius; and a current so large that its margin would overflow the duty's rounding gives the
+// widest margin (2·255: no bound), not 0 or 1 (a rover that cannot drive, or brakes with nothing).
+TEST(HoldPolicy, ConstantsAreExactAndAHugeCurrentMeansNoBound) {
+  ControllerParams p;
+  p.bridge_current_limit_a = 8.0f;
+  const HoldConstants k = core::hold_constants(p);
+  EXPECT_EQ(k.brake_margin_duty, 112);
+  EXPECT_EQ(k.current_margin_duty, 128) << "8 A: 6 V";
+  EXPECT_FLOAT_EQ(k.emf_duty_per_mps, k.emf_duty_per_radps / p.geometry.wheel_radius_m);
+  p.bridge_current_limit_a = 1e6f;
+  p.hold_brake_current_a = 1e6f;
+  const HoldConstants big = core::hold_constants(p);
+  EXPECT_EQ(big.current_margin_duty, 2 * core::kCommandMax);
+  EXPECT_EQ(big.brake_margin_duty, 2 * core::kCommandMax);
+  EXPECT_EQ(core::bridge_current_limited(big, 255, 0.0f), 255) << "a start from rest is not bounded";
+}
+
 }  // namespace

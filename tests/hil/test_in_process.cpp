@@ -594,8 +594,8 @@ TEST(CoreLoopController, HoldFromEveryModeHoldsOnSlopes) {
 // (hold_brake_current_a = 0). Without the limit it draws far above what one TA6586 carries (> 15 A through
 // one bridge: two motors); with an 8 A limit the simulated bridge current (|i| of the side's two motors
 // summed) stays within it (+5 % for the current's rise within one 5 ms tick), and the rover still stops.
-// The default back-EMF braking (hold_brake_current_a) draws far less than full reverse: checked too. Prints
-// the stop times (README).
+// The default back-EMF braking (hold_brake_current_a) draws far less than full reverse, without the limit
+// and with the defaults (the 8 A limit on): checked too. Prints the stop times (README).
 TEST(CoreLoopController, BridgeCurrentLimitBoundsTheBrakingCurrent) {
   auto run = [](float limit_a, double* stand_s, float brake_a = 0.0f) {
     const std::string toml =
@@ -638,7 +638,15 @@ TEST(CoreLoopController, BridgeCurrentLimitBoundsTheBrakingCurrent) {
   EXPECT_LT(stand_limited, 1.0);
   EXPECT_LT(default_a, 0.5 * free_a) << "the back-EMF braking draws far less than full reverse";
   ASSERT_GT(stand_default, 0);
+  const core::ControllerParams defaults;
+  ASSERT_GT(defaults.bridge_current_limit_a, 0.0f) << "the limit is on as flashed";
+  double stand_both = 0;
+  const double both_a = run(defaults.bridge_current_limit_a, &stand_both, default_brake_a);
+  EXPECT_LT(both_a, defaults.bridge_current_limit_a * 1.05);
+  ASSERT_GT(stand_both, 0);
+  EXPECT_LT(stand_both, stand_default + 0.02) << "the limit hardly slows the back-EMF braking";
   std::printf("HOLD at 0.8 m/s, full reverse: peak bridge current %.1f A, at rest %.3f s later without the limit; "
-              "%.1f A, %.3f s with an 8 A limit; back-EMF braking at %.1f A: %.1f A, %.3f s\n", free_a, stand_free,
-              limited_a, stand_limited, default_brake_a, default_a, stand_default);
+              "%.1f A, %.3f s with an 8 A limit; back-EMF braking at %.1f A: %.1f A, %.3f s without the limit, "
+              "%.1f A, %.3f s with the defaults (%.0f A limit)\n", free_a, stand_free, limited_a, stand_limited,
+              default_brake_a, default_a, stand_default, both_a, stand_both, defaults.bridge_current_limit_a);
 }

@@ -114,7 +114,9 @@ TEST(CalibrationRun, RefusesToDriveWhenTheScanShowsSomethingInTheWay) {
 
 // Tests the check while moving: told (wrongly) that χ is at most 1.05, the area check allows a wall the
 // real arcs reach (χ ≈ 1.68 makes them wider); the per-command safety check then stops the rover before it
-// touches the wall.
+// touches the wall — as soon as the rover could not stop before it at full speed (a twist the check would
+// slow), with time to spare: stopping only once the point was reached (0.00 s), the truth came within 4 mm of
+// the wall, and touched it under the firmware's 8 A bridge current limit.
 TEST(CalibrationRun, TheSafetyCheckStopsAPatternThatWouldTouchSomething) {
   nav::CalibrationRunParams p;
   p.chi_min = 1.0;
@@ -127,6 +129,7 @@ TEST(CalibrationRun, TheSafetyCheckStopsAPatternThatWouldTouchSomething) {
   std::printf("%s: %s (phase %d)\n", nav::to_string(r.result.status), r.result.message.c_str(), r.result.blocking_phase);
   EXPECT_GT(r.moved_m, 1.0);
   EXPECT_EQ(r.collisions, 0);
+  EXPECT_EQ(r.result.message.find("reached in 0.00 s"), std::string::npos) << "stopped ahead of the point";
 }
 
 // Tests that without a scanner the companion does not move: it cannot check the area.

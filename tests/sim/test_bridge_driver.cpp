@@ -216,6 +216,7 @@ HoldRun hold_from_0p8(bool driver_enabled) {
   // HOLD's active braking at a fixed full reverse (hold_brake_current_a = 0): what the driver must limit.
   sim::CoreLoopParams lp = sim::core_loop_params(sc);
   lp.controller.hold_brake_current_a = 0;
+  lp.controller.bridge_current_limit_a = 0;  // the firmware's own limit off: the driver model alone limits
   sim::CoreLoopController ctl(lp);
   sim::Simulation s(sc, sc.seed, &ctl);
   HoldRun r;
