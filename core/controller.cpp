@@ -363,6 +363,11 @@ void Controller::check_sensors(const ControllerInputs& in) {
 
 GEOROVER_OUT_OF_LINE void Controller::control_tick(const ControllerInputs& in, uint32_t dt_us) {
   const real dt_s = static_cast<real>(dt_us) * 1e-6f;
+  // The yaw rate of every tick's fresh IMU sample, summed for the Telemetry's mean (build_telemetry).
+  if (in.imu_valid) {
+    s_.gyro_sum_radps += in.gyro_z_radps;
+    ++s_.gyro_ticks;
+  }
   if (wheel_speed_tick(s_.speed_radps, s_.last_counts, in.encoder_counts, s_.wheel, dt_us) != 0)
     raise_event(kFaultEncoderJump);
 
@@ -572,7 +577,13 @@ void Controller::build_telemetry(Message& m) {
   t.odom_dyaw_mrad = proto::to_fixed_i16(inc.yaw_rad, 1000.0f);
   s_.odom_counts[0] = in.encoder_counts[0];
   s_.odom_counts[1] = in.encoder_counts[1];
-  encode_imu_fields(t, !(s_.faults_active & kFaultImuInvalid) && in.imu_valid, in.gyro_z_radps, in.accel_mps2);
+  // The yaw rate as the mean of the ticks' samples since the previous Telemetry, over the same interval as
+  // the odometry increment: one sample per frame (20 Hz) integrated by the companion missed what the rate did
+  // between frames — up to half a frame's worth of a turn's start or end in heading, every time.
+  const real gyro = s_.gyro_ticks ? s_.gyro_sum_radps / static_cast<real>(s_.gyro_ticks) : in.gyro_z_radps;
+  s_.gyro_sum_radps = 0;
+  s_.gyro_ticks = 0;
+  encode_imu_fields(t, !(s_.faults_active & kFaultImuInvalid) && in.imu_valid, gyro, in.accel_mps2);
   t.geiger_counts = s_.geiger_total;
   t.temperature_cdeg_c = encode_temperature(in.temperature_valid, in.temperature_c);
   t.mode = static_cast<uint8_t>(s_.mode);

@@ -218,6 +218,8 @@ class Controller {
     int32_t last_counts[2];
     real speed_radps[2];
     int32_t odom_counts[2];  // encoder counts at the last Telemetry
+    real gyro_sum_radps;     // Σ of the ticks' yaw-rate samples since the last Telemetry
+    uint16_t gyro_ticks;     // how many (the longest telemetry period, 65.5 s, has 13,107 ticks)
     StallWatch stall[2];
     Sensed sensed;
     // Faults.

@@ -1,5 +1,7 @@
 #include "core/pid.h"
 
+#include "core/real_bits.h"
+
 namespace core {
 
 Pid::Pid(const PidConfig& config) : config_(config) {
@@ -52,7 +54,7 @@ void Pid::set_mode(Mode mode, real manual_output, real measurement) {
   mode_ = mode;
 }
 
-real Pid::update(real setpoint, real measurement, real dt_s) {
+GEOROVER_OUT_OF_LINE real Pid::update(real setpoint, real measurement, real dt_s) {
   if (mode_ == Mode::kManual) return output_;
   if (!is_finite(setpoint) || !is_finite(measurement) || !is_finite(dt_s) || dt_s <= 0) return output_;
   if (!primed_) {

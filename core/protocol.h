@@ -170,7 +170,7 @@ struct Telemetry {
   int16_t odom_dx_mm;                ///< pose increment since the previous Telemetry, x in the previous body frame (mm)
   int16_t odom_dy_mm;                ///< same, y (mm)
   int16_t odom_dyaw_mrad;            ///< yaw increment (mrad), + = counter-clockwise
-  int16_t gyro_z_mrad_s;             ///< IMU yaw rate (mrad/s), kNotAvailableI16 when the IMU is invalid
+  int16_t gyro_z_mrad_s;             ///< IMU yaw rate (mrad/s), mean over the ticks since the last Telemetry; kNotAvailableI16 when the IMU is invalid
   int16_t accel_mm_s2[3];            ///< IMU specific force x, y, z (mm/s²), kNotAvailableI16 when invalid
   uint16_t tilt_mrad;                ///< inclination from vertical (mrad), 0..3142; 0xFFFF when unknown
   uint16_t gas_adc[2];               ///< gas sensor ADC counts (0..1023)

@@ -96,6 +96,12 @@ NavigateParams navigate_defaults() {
   // Sliding in skid turns: a little even on level ground (the map matches take it back), and the slope's
   // share from a smaller tilt than the filter's default dead band (the rover corrects against its map).
   p.ekf.slide_noise_per_scrub = 0.1;
+  // The gyro: the Telemetry's rate is the mean of the control ticks' samples since the previous frame (about
+  // 0.2 mrad/s of white noise for the MPU-6050 default, plus the 1 mrad/s quantisation's 0.3 mrad/s), so it
+  // counts for far more than one reading's 5 mrad/s default: with 0.7 mrad/s the pose error's max fell on
+  // seeds 1–6 of every mission scenario (mine 0.65 → 0.53 m, gallery 0.28 → 0.22, rubble 0.32 → 0.19,
+  // hillside 1–10 1.88 → 1.21 m, medians).
+  p.ekf.gyro_noise_radps = 0.0007;
   // The slide of a slow skid turn saturates on gentle slopes (docs/estimation.md §1, *Sliding in skid turns*):
   // the saturating law, its direction as measured, and the tilt from steady driving only, turned with the
   // heading through a turn — with it the tilt on level ground stays below the 0.01 dead band (99th percentile

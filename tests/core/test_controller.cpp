@@ -1466,13 +1466,53 @@ TEST(Controller, ResetFlagsInTelemetry) {
   EXPECT_TRUE(ev.front().fault_event.raised & core::kFaultReset);
 }
 
-// Tests the RAM budget on the host build (the AVR size is reported by scripts/controller-avr-size). 832 B:
+// Tests that the Telemetry's yaw rate is the mean of the control ticks' IMU samples since the previous
+// Telemetry, the interval of its odometry increment: with the rate alternating 0 / 1 rad/s from tick to tick
+// every frame reports 0.5 rad/s (± one tick of ten), where the last sample alone said 0 or 1 — the
+// companion, integrating one sample per 50 ms frame, lost up to half a frame of every turn's start or end in
+// heading. An IMU that is invalid in some ticks leaves them out of the mean (a frame built while it is
+// invalid carries no rate).
+TEST(Controller, TelemetryYawRateIsTheMeanOfTheTicksSinceTheLastFrame) {
+  Rig r;
+  r.run_ms(200);
+  const size_t before = r.of_type(MsgType::kTelemetry).size();
+  for (int i = 0; i < 200; ++i) {
+    r.gyro_radps = (i % 2) ? 1.0f : 0.0f;
+    r.step();
+  }
+  const std::vector<Message> tel = r.of_type(MsgType::kTelemetry);
+  ASSERT_GE(tel.size(), before + 15);
+  for (size_t k = before + 1; k < tel.size(); ++k)
+    EXPECT_NEAR(tel[k].telemetry.gyro_z_mrad_s, 500, 101) << "frame " << k;
+  // Ticks with the IMU invalid do not count: 1 rad/s while valid, 0 (stale or not) while invalid.
+  const size_t mid = tel.size();
+  for (int i = 0; i < 100; ++i) {
+    r.in.imu_valid = (i % 4) != 0;
+    r.gyro_radps = r.in.imu_valid ? 1.0f : 0.0f;
+    r.step();
+  }
+  r.in.imu_valid = true;
+  r.gyro_radps = 1.0f;
+  r.step();
+  const std::vector<Message> tel2 = r.of_type(MsgType::kTelemetry);
+  ASSERT_GE(tel2.size(), mid + 8);
+  int valid_frames = 0;
+  for (size_t k = mid + 1; k < tel2.size(); ++k) {
+    if (tel2[k].telemetry.gyro_z_mrad_s == core::proto::kNotAvailableI16) continue;  // invalid when built
+    ++valid_frames;
+    EXPECT_NEAR(tel2[k].telemetry.gyro_z_mrad_s, 1000, 1) << "frame " << k;
+  }
+  EXPECT_GE(valid_frames, 4);
+}
+
+// Tests the RAM budget on the host build (the AVR size is reported by scripts/controller-avr-size). 840 B:
 // 800 until the PIDs kept 1/dt and their filter factor (12 B each) and the hold constants the braking's
 // (8 B), which took two float divisions per PID and two per braking side out of every control tick
-// (the worst loop at real bus timing 2,312 -> 2,180 us); the AVR's static RAM is 1,065 B of its 1,228 B goal.
+// (the worst loop at real bus timing 2,312 -> 2,180 us), and the Telemetry's yaw rate became the mean of
+// the ticks' samples (8 B); the AVR's static RAM is 1,071 B of its 1,228 B goal.
 TEST(Controller, FitsTheRamBudget) {
   std::printf("sizeof(core::Controller) = %zu B on this host\n", sizeof(Controller));
-  EXPECT_LE(sizeof(Controller), 832u);
+  EXPECT_LE(sizeof(Controller), 840u);
 }
 
 }  // namespace
