@@ -62,8 +62,9 @@ TEST(Odometry, ClosedCourseSlipModelIsThreeTimesBetterThanIdealOdometry) {
 }
 
 // Issue 10 §1's second goal — with map correction ≤ 0.3 m after the lap — is NOT met on closed_course
-// (README "Odometry"): the measured map-corrected errors are 0.03–1.09 m over seeds 11 and 1–5 (4 of 6 above
-// 0.3 m). Disabled so that the suite stays green; run it with --gtest_also_run_disabled_tests to see them fail.
+// on every seed (README "Odometry"): the measured map-corrected errors are 0.08–0.35 m over seeds 11 and 1–5,
+// seed 5 above 0.3 m (before the Telemetry's yaw rate became the ticks' mean: 0.03–1.09 m, 4 of 6 above).
+// Disabled so that the suite stays green; run it with --gtest_also_run_disabled_tests to see it fail.
 TEST(Odometry, DISABLED_ClosedCourseMapCorrectionWithin30cm) {
   REQUIRE_CLI();
   for (uint64_t seed : {11u, 1u, 2u, 3u, 4u, 5u}) {
