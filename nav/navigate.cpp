@@ -757,6 +757,26 @@ void NavigateCompanion::rebuild_costmap() {
   last_costmap_s_ = now_s_;
 }
 
+bool nearest_passable(const Costmap& map, const PointXY& p, uint8_t blocked_cost, double radius_m, PointXY& out) {
+  const GridGeometry& geo = map.geometry();
+  if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !(radius_m >= 0) || geo.width_cells <= 0 || geo.height_cells <= 0)
+    return false;
+  const CellXY c = geo.cell_at(p.x_m, p.y_m);
+  // A point outside the grid searches from the grid's nearest cell (the search is bounded by the radius anyway).
+  const CellXY c0{std::clamp(c.cx, 0, geo.width_cells - 1), std::clamp(c.cy, 0, geo.height_cells - 1)};
+  const int rad = int(std::ceil(radius_m / geo.resolution_m)) + 1;
+  double best = INFINITY;
+  for (int dy = -rad; dy <= rad; ++dy)
+    for (int dx = -rad; dx <= rad; ++dx) {
+      const int cx = c0.cx + dx, cy = c0.cy + dy;
+      if (!geo.contains(cx, cy) || map.cost(cx, cy) >= blocked_cost) continue;
+      const PointXY e = geo.center(cx, cy);
+      const double d = std::hypot(e.x_m - p.x_m, e.y_m - p.y_m);
+      if (d <= radius_m && d < best) best = d, out = e;
+    }
+  return std::isfinite(best);
+}
+
 bool NavigateCompanion::plan(const char* reason) {
   if (now_s_ - last_costmap_s_ > 1e-9) rebuild_costmap();
   const NavGoal& g = goals_[size_t(goal_)];
@@ -778,24 +798,15 @@ bool NavigateCompanion::plan(const char* reason) {
     const PlanResult t = planner_tight_.plan(costmap_, start, goal);
     if (t.status == PlanStatus::kOk || r.status == PlanStatus::kStartInLethal || goal_in_band) r = t, tight = true;
   }
-  if (r.status == PlanStatus::kStartInLethal) {
-    // The rover stands in the inflated zone (next to a wall it now sees): plan from the nearest passable
-    // cell within 0.5 m and drive there first.
-    const GridGeometry& geo = costmap_.geometry();
-    const CellXY c0 = geo.cell_at(q.x_m, q.y_m);
-    const int rad = int(std::ceil(0.5 / geo.resolution_m));
+  if (r.status == PlanStatus::kStartInLethal || r.status == PlanStatus::kStartOutOfBounds) {
+    // The rover stands in the inflated zone (next to a wall it now sees), or its estimate has left the map
+    // by a little (a pose error at the map's edge, near home at an area's corner): plan from the nearest
+    // passable cell within 0.5 m and drive there first. Out of bounds, before, every plan failed and the
+    // rover stood there for the rest of the mission (hillside seed 18: 1 cm outside, for 740 s).
+    PointXY from;
     const uint8_t blocked = tight ? tight_blocked_cost_ : p_.planner.blocked_cost;
-    double best = INFINITY;
-    CellXY bc{0, 0};
-    for (int dy = -rad; dy <= rad; ++dy)
-      for (int dx = -rad; dx <= rad; ++dx) {
-        const int cx = c0.cx + dx, cy = c0.cy + dy;
-        if (!geo.contains(cx, cy) || costmap_.cost(cx, cy) >= blocked) continue;
-        const double d = std::hypot(dx, dy);
-        if (d < best) best = d, bc = CellXY{cx, cy};
-      }
-    if (std::isfinite(best)) {
-      start = geo.center(bc.cx, bc.cy);
+    if (nearest_passable(costmap_, PointXY{q.x_m, q.y_m}, blocked, 0.5, from)) {
+      start = from;
       r = (tight ? planner_tight_ : planner_).plan(costmap_, start, goal);
       prepend = true;
     }

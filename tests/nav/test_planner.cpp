@@ -1,6 +1,7 @@
 // Tests of nav/planner: Lazy Theta* on the costmap — any-angle paths, cost awareness, the statuses, the
 // replanning check — and properties checked against an independent sampler of the path.
 #include "nav/planner.h"
+#include "nav/navigate.h"
 
 #include <gtest/gtest.h>
 #include <rapidcheck.h>
@@ -227,4 +228,35 @@ RC_GTEST_PROP(PlannerProperty, AnyAngleIsNoDearerThanGridAStar, ()) {
   if (astar.status == nav::PlanStatus::kOk) RC_ASSERT(theta.cost <= astar.cost * (1 + 1e-9) + 1e-9);
 }
 
+}  // namespace
+
+namespace {
+// Tests where a rover that cannot plan from where it stands plans from instead (nav::nearest_passable): from
+// inside an obstacle's inflated zone, the nearest cell below the blocked cost; from an estimate 1 cm outside
+// the map (hillside seed 18 stood there for 740 s, every plan start_out_of_bounds), the map's nearest
+// passable cell; nothing when no such cell lies within the radius, or the point is not finite.
+TEST(NearestPassable, FromAnInflatedZoneOrJustOutsideTheMap) {
+  nav::GridGeometry g;
+  g.origin_x_m = -1.0;
+  g.origin_y_m = -1.0;
+  g.resolution_m = 0.05;
+  g.width_cells = 40;
+  g.height_cells = 40;
+  nav::Costmap m(g, 0);
+  // A blocked band x in [0, 0.3) (cells 20..25) over the whole height.
+  for (int cy = 0; cy < 40; ++cy)
+    for (int cx = 20; cx < 26; ++cx) m.set_cost(cx, cy, 200);
+  nav::PointXY out;
+  ASSERT_TRUE(nav::nearest_passable(m, {0.02, 0.5}, 150, 0.5, out));
+  EXPECT_NEAR(out.x_m, -0.025, 1e-9) << "the band's near edge";
+  EXPECT_NEAR(out.y_m, 0.475, 0.03);
+  EXPECT_LT(m.cost_at(out), 150);
+  ASSERT_TRUE(nav::nearest_passable(m, {-0.5, -1.01}, 150, 0.5, out)) << "1 cm below the map";
+  EXPECT_NEAR(out.x_m, -0.525, 0.03);
+  EXPECT_NEAR(out.y_m, -0.975, 1e-9);
+  EXPECT_LT(m.cost_at(out), 150);
+  EXPECT_FALSE(nav::nearest_passable(m, {-0.5, -1.6}, 150, 0.5, out)) << "0.6 m outside";
+  EXPECT_FALSE(nav::nearest_passable(m, {0.15, 0.5}, 150, 0.1, out)) << "the band's middle, a small radius";
+  EXPECT_FALSE(nav::nearest_passable(m, {NAN, 0.5}, 150, 0.5, out));
+}
 }  // namespace
