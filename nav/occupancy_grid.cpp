@@ -38,6 +38,8 @@ void validate(const ConeBeamModel& m) {
     throw std::invalid_argument("hit_band_m: must be in (0, 10] m");
   if (!(finite(m.axis_sigma_fraction) && m.axis_sigma_fraction > 0 && m.axis_sigma_fraction <= 100))
     throw std::invalid_argument("axis_sigma_fraction: must be in (0, 100]");
+  if (!(m.no_return_core_fraction >= 0 && m.no_return_core_fraction <= 1))
+    throw std::invalid_argument("no_return_core_fraction: must be in [0, 1]");
 }
 
 BeamKind classify_beam(const RangeBeam& b, const ConeBeamModel& m) {
@@ -91,10 +93,10 @@ BeamKind OccupancyGrid::update(const RangeBeam& b, const ConeBeamModel& m) {
   const double outer_m = hit ? b.range_m + 0.5 * m.hit_band_m : free_end_m;
   if (outer_m <= 0) return kind;
 
-  const double half = 0.5 * m.field_of_view_rad;
+  const double half = (hit ? 1.0 : m.no_return_core_fraction) * 0.5 * m.field_of_view_rad;  // the marked sector
   const double c = std::cos(b.sensor_yaw_rad), s = std::sin(b.sensor_yaw_rad);
   const double tan_half = std::tan(half);
-  const double sigma = m.axis_sigma_fraction * half;
+  const double sigma = m.axis_sigma_fraction * 0.5 * m.field_of_view_rad;
   const double inv_two_sigma2 = 1.0 / (2.0 * sigma * sigma);
 
   // Bounding box of the sector: the apex, the arc's ends and middle, and the arc's extreme points where

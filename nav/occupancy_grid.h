@@ -26,8 +26,9 @@
 ///    0 < range_m < max_range_m; a valid range at or beyond max_range_m (the scanner clamps to its maxdist)
 ///    is treated as "no return";
 ///  - 4 (phase fail, core::kRangeStatusPhaseFail: no usable return, usually nothing in range): free up to
-///    no_return_free_fraction · max_range_m, no hit — a dark or glancing surface can also give status 4,
-///    hence only a fraction of the range;
+///    no_return_free_fraction · max_range_m within the cone's core (|φ| ≤ no_return_core_fraction of the half
+///    field of view), no hit — a dark or glancing surface can also give status 4, hence only a fraction of
+///    the range and of the cone;
 ///  - every other status (1 sigma fail, 2 signal fail, 5 hardware fail, 15 timeout, ...), a non-finite
 ///    pose or range, a negative range: nothing is marked.
 #include <cstddef>
@@ -58,6 +59,11 @@ struct ConeBeamModel {
   double no_return_free_fraction = 0.5;  ///< status 4 frees up to this fraction of max_range_m (-), in [0, 1]
   double hit_band_m = 0.075;             ///< radial thickness of the hit arc (m), > 0
   double axis_sigma_fraction = 0.5;      ///< σ of the angular weight, fraction of the half field of view (-), > 0
+  /// A no-return frees only the cone's core, |φ| up to this fraction of the half field of view (-), in [0, 1]:
+  /// a surface at the cone's edge seen at a glancing angle need not return anything, and freeing the whole
+  /// sector cleared a thin wall's face 0.95 m away at the cone's edge from beams 16–23° off it
+  /// (pillar_maze seed 10, whose rover then crept into that wall).
+  double no_return_core_fraction = 0.4;
 };
 
 /// Throws std::invalid_argument naming the field when a parameter is out of its range.

@@ -102,6 +102,30 @@ TEST(OccupancyGrid, NoReturnFreesAConservativeFractionOfTheRange) {
   for (float l : g.log_odds_data()) EXPECT_LE(l, 0.0f);
 }
 
+// Tests that a no-return frees only the cone's core (|φ| ≤ no_return_core_fraction · 12.5° = 5°): a cell 10°
+// off the axis at 0.8 m stays unknown after a no-return, while a hit at 1.5 m (a surface seen: nothing nearer
+// anywhere in the cone) frees it. A glancing wall at the cone's edge need not return anything: freeing the
+// whole sector cleared a thin wall's face on pillar_maze seed 10, and the rover crept into it.
+TEST(OccupancyGrid, NoReturnFreesOnlyTheConesCore) {
+  const double r = 0.8, off = 10.0 * kPi / 180.0;
+  const double x = r * std::cos(off), y = r * std::sin(off);
+  nav::OccupancyGrid g = make_grid();
+  EXPECT_EQ(g.update(beam(8.191, 4), nav::ConeBeamModel{}), nav::BeamKind::kNoReturn);
+  EXPECT_LT(log_odds_at(g, 0.8, 0.0), 0.0) << "the axis";
+  EXPECT_LT(log_odds_at(g, 0.8, 0.8 * std::tan(3.0 * kPi / 180.0)), 0.0) << "3 deg off (the cell centre 1.8 deg): the core";
+  EXPECT_EQ(log_odds_at(g, x, y), 0.0) << "10 deg off: outside the core";
+  nav::ConeBeamModel whole;
+  whole.no_return_core_fraction = 1.0;
+  nav::OccupancyGrid w = make_grid();
+  w.update(beam(8.191, 4), whole);
+  EXPECT_LT(log_odds_at(w, x, y), 0.0) << "the whole sector when asked";
+  nav::OccupancyGrid h = make_grid();
+  EXPECT_EQ(h.update(beam(1.5, 0), nav::ConeBeamModel{}), nav::BeamKind::kHit);
+  EXPECT_LT(log_odds_at(h, x, y), 0.0) << "a hit frees its whole cone";
+  whole.no_return_core_fraction = 1.5;
+  EXPECT_THROW(nav::validate(whole), std::invalid_argument);
+}
+
 // Tests that a "valid" range at the scanner's maximum (clamped) is evidence of nothing within range, not
 // of a surface at the maximum.
 TEST(OccupancyGrid, ValidRangeAtMaximumIsNoReturn) {
