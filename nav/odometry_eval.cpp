@@ -111,6 +111,8 @@ std::string validate(const OdometryEvalParams& p) {
   if (!e.empty()) return "safety." + e;
   e = validate(p.match);
   if (!e.empty()) return "match." + e;
+  e = validate(p.closure_match);
+  if (!e.empty()) return "closure_match." + e;
   try {
     validate(p.beam);
     validate(p.occupancy);
@@ -448,7 +450,7 @@ void OdometryEvalCompanion::close_sweep() {
         return (*raster)[static_cast<size_t>(iy) * static_cast<size_t>(side) + static_cast<size_t>(ix)] != 0;
       };
       const LikelihoodField field(view, p_.field_max_distance_m);
-      ScanMatchParams mp = p_.match;
+      ScanMatchParams mp = p_.closure_match;
       // The filter's covariance after a long drive is too confident (it does not model the longitudinal
       // slip): the window is the configured one, and the fix is not gated.
       mp.search_xy_m = p_.closure_search_xy_m;
@@ -464,7 +466,8 @@ void OdometryEvalCompanion::close_sweep() {
       rec.closure = true;
       apply_match(m, ref, rec, correction, p_.closure_gate_chi2);
     }
-  } else if (p_.use_map && sweeps_in_map_ > 0 && static_cast<int>(points_B.size()) >= p_.min_sweep_points) {
+  } else if (p_.use_map && sweeps_in_map_ > 0 && static_cast<int>(points_B.size()) >= p_.min_sweep_points &&
+             (p_.match_braking_sweep || phase_ != Phase::kFinalStill || final_sweeps_ > 0)) {
     const GridGeometry& g = grid_->geometry();
     const CellXY lo = g.cell_at(ref.x_m - p_.field_half_size_m, ref.y_m - p_.field_half_size_m);
     const int side = static_cast<int>(std::ceil(2 * p_.field_half_size_m / g.resolution_m));

@@ -115,6 +115,25 @@ struct OdometryEvalParams {
   double closure_search_xy_m = 1.5;
   double closure_search_yaw_rad = 0.15;
   double closure_gate_chi2 = 100.0;
+  /// The loop closure's refinement (its windows are the closure's above): navigate's — normals from a 0.35 m
+  /// fit, the point-to-line residual only where the start's wall runs along the sweep's line, the refinement
+  /// from the prior unless the correlative optimum is clearly better. The start's standing sweep draws its
+  /// walls only as far as the cone sees them (about ±1.1 m along a 2 m gallery from its centre), an end that
+  /// moves with the rover: with p.match's settings the correlative optimum pulls the final sweep's wall ends
+  /// onto the start's, i.e. puts the rover where it started, and the fix takes it (on `closed_course` the
+  /// lengthwise error after the closure was +0.08 to +0.35 m on every one of seeds 11, 1–5, the truth always
+  /// 0.2–0.5 m behind the start). With these the closure there is degenerate along the gallery and fixes
+  /// the position across it and the heading.
+  ScanMatchParams closure_match = [] {
+    ScanMatchParams m;
+    m.normal_radius_m = 0.35;
+    return m;
+  }();
+  /// The first sweep closed after the route's end holds points measured while the rover was still braking
+  /// (placed with an interpolated pose through a stop with longitudinal slip); false: it is mapped but not
+  /// matched (the closure waits for the next, standing, sweep). Measured on seeds 11, 1–5: its fixes moved the
+  /// estimate 0.1–0.3 m along the gallery, towards the start, with 16–38 points.
+  bool match_braking_sweep = false;
   double fix_sigma_floor_m = 0.01;
   double fix_sigma_floor_rad = 0.005;
   /// A match whose weakest direction has a standard deviation above weak_sigma_m (m), or is degenerate, says

@@ -61,11 +61,11 @@ TEST(Odometry, ClosedCourseSlipModelIsThreeTimesBetterThanIdealOdometry) {
   }
 }
 
-// Issue 10 §1's second goal — with map correction ≤ 0.3 m after the lap — is NOT met on closed_course
-// on every seed (README "Odometry"): the measured map-corrected errors are 0.08–0.35 m over seeds 11 and 1–5,
-// seed 5 above 0.3 m (before the Telemetry's yaw rate became the ticks' mean: 0.03–1.09 m, 4 of 6 above).
-// Disabled so that the suite stays green; run it with --gtest_also_run_disabled_tests to see it fail.
-TEST(Odometry, DISABLED_ClosedCourseMapCorrectionWithin30cm) {
+// Tests issue 10 §1's second goal — with map correction ≤ 0.3 m after the lap — on closed_course seeds 11 and
+// 1–5: measured 0.001–0.24 m (README "Odometry"). Over 20 seeds it holds on 18 (mean 0.13 m, max 0.44 m): at
+// the start of this gallery the lengthwise position is not observable by the cone scanner, so what the lap
+// leaves there is the odometry's (see the README).
+TEST(Odometry, ClosedCourseMapCorrectionWithin30cm) {
   REQUIRE_CLI();
   for (uint64_t seed : {11u, 1u, 2u, 3u, 4u, 5u}) {
     Lap lap = run_lap(seed);
