@@ -115,6 +115,7 @@ NavigateParams navigate_defaults() {
   p.ekf.tilt_deadband = 0.01;
   p.matcher.estimate_yaw = false;
   p.matcher.normal_radius_m = 0.35;
+  p.match_use_degenerate = false;  // measured: see NavigateParams::match_use_degenerate
   p.match_position_only = true;
   p.anchor.refine.normal_radius_m = 0.35;
   // The drift to take back can be metres (3 m after 780 s on an unseen T junction, where the map then shut the
@@ -659,8 +660,10 @@ void NavigateCompanion::try_match() {
     ++match_status_[std::min<size_t>(size_t(r.status), 3)];
     Pose2d fix = r.pose;
     bool use = r.status == ScanMatchStatus::kOk;
-    if (r.status == ScanMatchStatus::kDegenerate && p_.match_use_degenerate && r.covariance.allFinite() &&
-        r.covariance.maxCoeff() < 1e5) {
+    // Information across the weakest direction: with the heading held (estimate_yaw false) the matcher gives
+    // its variance as 1e6 rad², so the position block alone says whether the sweep constrained anything.
+    const double cov_max = p_.matcher.estimate_yaw ? r.covariance.maxCoeff() : r.covariance.topLeftCorner<2, 2>().maxCoeff();
+    if (r.status == ScanMatchStatus::kDegenerate && p_.match_use_degenerate && r.covariance.allFinite() && cov_max < 1e5) {
       // A corridor: the sweep fixes the pose across it and the heading, not along it. Keep the correction's
       // part across the weakest direction (x, y, yaw·r scaled as the matcher's) only; the covariance is
       // large along it, so the filter moves little there anyway.

@@ -131,7 +131,14 @@ struct NavigateParams {
   double match_covariance_scale = 4.0; ///< the match's covariance is inflated by this for the EKF (-)
   /// Only sweep points within this of the map's occupied cells (at the prior pose) are matched (m).
   double match_prefilter_m = 0.3;
-  /// A degenerate match (a corridor) still corrects the directions it constrains.
+  /// A degenerate match (a corridor) still corrects the directions it constrains (the position across the
+  /// corridor; the correction along its weakest direction is dropped). navigate_defaults() turns it off: with the
+  /// heading held (matcher.estimate_yaw false) a guard on the whole covariance, whose heading variance is then
+  /// 1e6 rad², had kept every degenerate match out; once the guard looked at the position block alone the
+  /// missions changed (20 seeds, `georover mission`): `mine_mission` coverage ≥ 0.95 on 12 seeds (9 before) but
+  /// home beyond 0.3 m on 5 (3), `gallery_loop` home beyond 0.3 m on 4 (2) — the repeated fixes hold the filter
+  /// to the prior along the corridor; and with 5 m added along the weakest direction, aborts and home errors
+  /// of 2–12 m. Off until that is understood.
   bool match_use_degenerate = true;
   /// The match's heading enters the filter with at least this standing deviation, uncorrelated with the
   /// position (rad); 0: as the matcher says.
