@@ -367,7 +367,9 @@ void OdometryEvalCompanion::apply_match(const ScanMatchResult& m, const Pose2d& 
       const Eigen::Vector3d d = m.degenerate_direction;
       cov += (p_.degenerate_sigma_m * p_.degenerate_sigma_m) * d * d.transpose();
     }
-    const PoseUpdateResult u = ekf.update_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov, gate_chi2);
+    const PoseUpdateResult u =
+        p_.fix_position_only ? ekf.update_position(fix.x_m, fix.y_m, Eigen::Matrix2d(cov.topLeftCorner<2, 2>()), gate_chi2)
+                             : ekf.update_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov, gate_chi2);
     if (u.accepted) {
       ++result_.map.fixes;
       const Pose2d after{ekf.x_m(), ekf.y_m(), ekf.yaw_rad()};

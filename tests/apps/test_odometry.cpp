@@ -28,9 +28,9 @@ struct Lap {
   std::map<std::string, double> error_m;
 };
 
-Lap run_lap(uint64_t seed) {
-  const georover_test::CliRunSplit r =
-      georover_test::run_split("odometry closed_course " + std::string(kRoute) + " --json --seed " + std::to_string(seed));
+Lap run_lap(uint64_t seed, const std::string& extra = "") {
+  const georover_test::CliRunSplit r = georover_test::run_split("odometry closed_course " + std::string(kRoute) + " --json --seed " +
+                                                                std::to_string(seed) + extra);
   EXPECT_EQ(r.exit_code, 0) << r.err;
   Lap lap;
   if (r.exit_code != 0) return lap;
@@ -62,13 +62,26 @@ TEST(Odometry, ClosedCourseSlipModelIsThreeTimesBetterThanIdealOdometry) {
 }
 
 // Tests issue 10 §1's second goal — with map correction ≤ 0.3 m after the lap — on closed_course seeds 11 and
-// 1–5: measured 0.001–0.24 m (README "Odometry"). Over 20 seeds it holds on 18 (mean 0.13 m, max 0.44 m): at
-// the start of this gallery the lengthwise position is not observable by the cone scanner, so what the lap
-// leaves there is the odometry's (see the README).
+// 1–5: measured 0.005–0.076 m (README "Odometry"; 0.033 / 0.092 m mean / max over 19 laps of seeds 1–20).
 TEST(Odometry, ClosedCourseMapCorrectionWithin30cm) {
   REQUIRE_CLI();
   for (uint64_t seed : {11u, 1u, 2u, 3u, 4u, 5u}) {
     Lap lap = run_lap(seed);
+    EXPECT_LE(lap.error_m["wheels+gyro+slip+map"], 0.3) << seed;
+  }
+}
+
+// Tests that the map's fixes do not lead the estimate off on a slower lap, where consecutive sweeps overlap and
+// many more of them are matched (seeds 11, 1, 2 at 0.2 m/s): the lap is driven without a collision and the
+// map-corrected error stays within 0.3 m (measured 0.09, 0.06, 0.16 m). With full pose fixes a fix changed
+// the gyro bias through its correlation with the position and the estimate left the gallery (2.98, 3.57 m
+// and 0.82 m; seed 1 touched a wall and timed out).
+TEST(Odometry, ClosedCourseSlowLapFixesDoNotTurnTheHeading) {
+  REQUIRE_CLI();
+  for (uint64_t seed : {11u, 1u, 2u}) {
+    Lap lap = run_lap(seed, " --speed 0.2");
+    EXPECT_EQ(lap.status, "done") << seed;
+    EXPECT_EQ(lap.collisions, 0) << seed;
     EXPECT_LE(lap.error_m["wheels+gyro+slip+map"], 0.3) << seed;
   }
 }
