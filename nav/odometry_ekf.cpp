@@ -402,7 +402,7 @@ PoseUpdateResult OdometryEkf::update_position(double x_m, double y_m, const Eige
   Eigen::LLT<Eigen::Matrix2d> llt(S);
   if (llt.info() != Eigen::Success) return res;
   res.mahalanobis2 = innov.dot(llt.solve(innov));
-  if (!(res.mahalanobis2 <= gate_chi2)) return res;
+  if (!(res.mahalanobis2 <= (std::isnan(gate_chi2) ? params_.pose_gate_chi2 : gate_chi2))) return res;
   const int n = n_;
   Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxStates + 1, 2> K = Eigen::Matrix<double, Eigen::Dynamic, 2, 0, kMaxStates + 1, 2>::Zero(n, 2);
   K.topRows<2>() = llt.solve(P_.topLeftCorner<2, 2>()).transpose();

@@ -169,7 +169,8 @@ class OdometryEkf {
   /// External position fix (x, y) with its 2×2 covariance (m²) that corrects the position alone: the gain's
   /// rows of the heading, the bias and χ are zero (a Schmidt "consider" update; the covariance follows the
   /// Joseph form for that gain), so a fix whose errors are not the filter's model of them cannot turn the
-  /// heading through the position–heading correlation. Gate and rejection as update_pose (2 dof).
+  /// heading through the position–heading correlation. Gate and rejection as update_pose (2 dof; NaN: the
+  /// configured pose_gate_chi2).
   PoseUpdateResult update_position(double x_m, double y_m, const Eigen::Matrix2d& covariance, double gate_chi2);
 
   /// Loop closure: the pose becomes (x, y, yaw) with this covariance and its correlations with the other

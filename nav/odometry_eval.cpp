@@ -468,7 +468,7 @@ void OdometryEvalCompanion::close_sweep() {
       rec.closure = true;
       apply_match(m, ref, rec, correction, p_.closure_gate_chi2);
     }
-  } else if (p_.use_map && sweeps_in_map_ > 0 && static_cast<int>(points_B.size()) >= p_.min_sweep_points &&
+  } else if (p_.use_map && p_.sweep_fixes && sweeps_in_map_ > 0 && static_cast<int>(points_B.size()) >= p_.min_sweep_points &&
              (p_.match_braking_sweep || phase_ != Phase::kFinalStill || final_sweeps_ > 0)) {
     const GridGeometry& g = grid_->geometry();
     const CellXY lo = g.cell_at(ref.x_m - p_.field_half_size_m, ref.y_m - p_.field_half_size_m);

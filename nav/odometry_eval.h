@@ -109,7 +109,7 @@ struct OdometryEvalParams {
   /// The match covariance is multiplied by this before the fix (the points' errors are correlated, the
   /// matcher's covariance is optimistic), and a floor σ is added (m, rad).
   double fix_covariance_scale = 4.0;
-  /// true: a fix (sweep or loop closure) corrects the position alone — the heading, the gyro bias and χ keep
+  /// true: a fix (loop closure, or a sweep's with sweep_fixes) corrects the position alone — the heading, the gyro bias and χ keep
   /// their values (OdometryEkf::update_position, as navigate's match_position_only) — so that fixes against a
   /// map the rover drew itself, whose errors are not the filter's model of them, cannot turn the heading or
   /// the bias through their correlations with the position. Measured on `closed_course` seeds 11, 1–5 with
@@ -117,6 +117,13 @@ struct OdometryEvalParams {
   /// straight changed the bias: the heading then drifted 0.0003 rad/s and the estimate left the gallery);
   /// position only: 0.035 / 0.076 m and 0.16 / 0.36 m.
   bool fix_position_only = true;
+  /// false: the sweeps taken while driving are mapped but not matched; the map corrects the pose by the loop
+  /// closure against the start's standing sweep alone. Their fixes are biased along the gallery (the correlative
+  /// optimum pulls a sweep's wall ends onto where the map's walls end, 0.2–0.4 m back on every fix traced):
+  /// measured on seeds 11, 1–5 at 0.2 m/s, where sweeps overlap and many are matched, map-corrected 1.25 / 2.26 m
+  /// with position-only sweep fixes, 2.52 / 4.84 m as pose fixes, 0.16 / 0.36 m without them (at 0.4 m/s few are
+  /// matched: 0.035 / 0.076 m either way).
+  bool sweep_fixes = false;
   /// Loop closure: the correlative window (half-widths) of the final standing sweep's match against the
   /// start's standing sweep (m, rad), and the χ² gate of its fix — looser than the filter's, whose covariance
   /// after a long drive is too confident (it does not model longitudinal slip).

@@ -71,12 +71,13 @@ TEST(Odometry, ClosedCourseMapCorrectionWithin30cm) {
   }
 }
 
-// Tests that the map's fixes do not lead the estimate off on a slower lap, where consecutive sweeps overlap and
-// many more of them are matched (seeds 11, 1, 2 at 0.2 m/s): the lap is driven without a collision and the
-// map-corrected error stays within 0.3 m (measured 0.09, 0.06, 0.16 m). With full pose fixes a fix changed
-// the gyro bias through its correlation with the position and the estimate left the gallery (2.98, 3.57 m
-// and 0.82 m; seed 1 touched a wall and timed out).
-TEST(Odometry, ClosedCourseSlowLapFixesDoNotTurnTheHeading) {
+// Tests that the map's correction does not lead the estimate off on a slower lap, where consecutive sweeps
+// overlap (seeds 11, 1, 2 at 0.2 m/s): the lap is driven without a collision and the map-corrected error stays
+// within 0.3 m (measured 0.09, 0.06, 0.16 m). With the driving sweeps' fixes applied as full pose fixes one
+// changed the gyro bias through its correlation with the position and the estimate left the gallery (2.98,
+// 3.57 and 0.82 m; seed 1 touched a wall and timed out); as position fixes 1.25 / 2.26 m mean / max on seeds
+// 11, 1–5 (README "Odometry").
+TEST(Odometry, ClosedCourseSlowLapStaysOnTheMap) {
   REQUIRE_CLI();
   for (uint64_t seed : {11u, 1u, 2u}) {
     Lap lap = run_lap(seed, " --speed 0.2");
