@@ -112,7 +112,7 @@ void register_calibrate(CLI::App& app, int* exit_code) {
     // scripted companion, the scenario's command period, scan and PID gains.
     nav::CalibrationRunParams cp;
     cp.command_period_s = sc.controller.command_period_s;
-    cp.send_gains = sc.controller.send_gains;
+    cp.send_gains = true;  // always, as navigate (navigate_params_for)
     cp.kp = sc.speed_loop.pid.gains.kp;
     cp.ki = sc.speed_loop.pid.gains.ki;
     cp.kd = sc.speed_loop.pid.gains.kd;

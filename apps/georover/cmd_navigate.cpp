@@ -126,7 +126,9 @@ nav::GridGeometry navigate_map_geometry(const sim::Scenario& sc, const std::vect
 nav::NavigateParams navigate_params_for(const sim::Scenario& sc, const std::vector<nav::NavGoal>& goals) {
   nav::NavigateParams p = nav::navigate_defaults();
   const companion::RobotConfig robot = sim::robot_config(sc);
-  p.send_gains = sc.controller.send_gains;
+  // The companion always sets the robot's wheel-speed gains (the scenario's kp, ki, kd): with the firmware's
+  // paper gains (Kp 0.5, Ki 0.1) a turn in place on mu 0.6 ground does not break away in 10 s (docs/protocol.md).
+  p.send_gains = true;
   p.kp = sc.speed_loop.pid.gains.kp;
   p.ki = sc.speed_loop.pid.gains.ki;
   p.kd = sc.speed_loop.pid.gains.kd;

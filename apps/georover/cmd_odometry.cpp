@@ -155,7 +155,7 @@ void register_odometry(CLI::App& app, int* exit_code) {
     // scanner's mount, the scenario's PID gains; the calibration (or the defaults) for the slip model.
     const companion::RobotConfig robot = sim::robot_config(sc);
     nav::OdometryEvalParams p;
-    p.send_gains = sc.controller.send_gains;
+    p.send_gains = true;  // always, as navigate (navigate_params_for)
     p.kp = sc.speed_loop.pid.gains.kp;
     p.ki = sc.speed_loop.pid.gains.ki;
     p.kd = sc.speed_loop.pid.gains.kd;

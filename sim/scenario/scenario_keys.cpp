@@ -108,7 +108,7 @@ std::vector<KeySpec> build() {
       num("controller.baud", "bit/s", "115200", 1200, 2e6, "core/hil: serial link bit rate (8N1)"),
       num("controller.byte_error_rate", "-", "0", 0, 0.1, "core/hil: chance per byte, each way, that line noise flips one bit"),
       flag("controller.send_gains", "false",
-           "core/hil: the companion sends kp, ki, kd with SetPidGains (else the firmware keeps the paper's gains)"),
+           "core/hil: `sim`'s scripted companion sends kp, ki, kd with SetPidGains (else the firmware keeps the paper's gains); calibrate, odometry, navigate and mission always send them"),
 
       table("sensor_board", "the sensor board at the companion: O2, H2S, battery, seismic trigger, soil/water probe (docs/sensors.md)"),
       flag("sensor_board.enabled", "true", "core/hil: simulate the board; its frames reach the companion on their own serial channel"),

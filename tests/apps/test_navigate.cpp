@@ -240,6 +240,29 @@ TEST(Navigate, WritesMapLogAndCsvs) {
   EXPECT_GE(maps, 1);  // the final map at least
 }
 
+// Tests that navigate sets the robot's wheel-speed gains itself: a scenario that says nothing of them
+// ([controller] absent, so `controller.send_gains` is false) on µ 0.6 ground with a 3 % grade, the goal
+// behind the rover (a half turn in place first). With the firmware's paper gains the turn did not break
+// away and every attempt ended "stalled" until the goal was given up as unreachable (docs/protocol.md).
+TEST(Navigate, SetsTheWheelSpeedGainsOnAScenarioThatDoesNotAskForThem) {
+  REQUIRE_CLI();
+  const fs::path d = temp_dir("gains");
+  std::ofstream((d / "room.toml").string())
+      << "[scenario]\nname = \"room\"\nduration_s = 5\nseed = 3\n[start]\nx_m = 3.0\ny_m = 1.5\nyaw_rad = 0.0\n"
+         "[terrain]\ntype = \"plane\"\ngrade_y = 0.03\nfriction_coeff = 0.6\nrolling_resistance_coeff = 0.04\n"
+         "[sensors.scanner]\nenabled = true\n"
+         "[[obstacle]]\nkind = \"wall\"\nclosed = true\npoints = [[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]]\n"
+         "[[drive]]\nduration_s = 5\nhold = true\n";
+  const sim::Scenario sc = sim::load_scenario((d / "room.toml").string());
+  ASSERT_FALSE(sc.controller.send_gains);
+  EXPECT_TRUE(georover_cli::navigate_params_for(sc, {{1.0, 1.5, NAN}}).send_gains);
+  const nlohmann::json j = navigate_json((d / "room.toml").string() + " --goal 1.0,1.5 --goal-timeout 120");
+  ASSERT_TRUE(j.contains("goals"));
+  expect_safe(j);
+  expect_reached(j["goals"][0]);
+  EXPECT_EQ(j["backoffs"].get<int>(), 0);
+}
+
 // Tests, with the companion driven directly in the simulator, that a goal outside the companion's map is
 // unreachable at once (no driving), and that the next goal is then driven to.
 TEST(NavigateCompanion, GoalOutsideTheMapIsUnreachableAtOnce) {
