@@ -83,6 +83,10 @@ NavigateParams navigate_defaults() {
   // full 2 m, so open ground ahead is otherwise never known free beyond 1 m.
   p.beam.no_return_free_fraction = 0.8;
   p.visibility_horizon_s = 2.0;
+  // The raw near hits stay in the safety check for one scanner revolution (8.0 s measured: 200 points 40 ms
+  // apart) and a second: the cone looks in any one direction once per revolution, and with 3 s the rover
+  // crept on towards a wall the map had lost (its face cleared by no-returns) once the hits were 3 s old.
+  p.safety_hit_age_s = 9.0;
   // Ground is lethal when its worst-heading tip-over margin for this robot falls below 0.10 rad, costs from
   // 0.30 rad down; the payload decides what the rover's own trail on a hillside costs.
   p.costmap.lethal_tip_margin_rad = 0.10;
@@ -493,7 +497,7 @@ void NavigateCompanion::on_scan() {
     }
     const double t_i = t_rx - p_.point_latency_s - double(n - 1 - i) * point_period_s_;
     Pose2d q;
-    if (!pose_at(t_i, q) || std::abs(yaw_rate_radps_) > p_.max_mapping_yaw_rate_radps) {
+    if (!pose_at(t_i, q)) {
       ++points_dropped_;
       continue;
     }
@@ -505,6 +509,16 @@ void NavigateCompanion::on_scan() {
     beam.status = sp.range_status;
     beam.range_m = std::isfinite(sp.range_m) ? sp.range_m : p_.beam.max_range_m;
     if (!sp.valid && beam.status == 0) beam.status = 15;  // not valid and no status: mark nothing
+    if (std::abs(yaw_rate_radps_) > p_.max_mapping_yaw_rate_radps) {
+      // Turning too fast for the map, but a near surface is still a surface: its direction is off by the yaw
+      // rate times the point's time error (a few mrad at 0.5 rad/s), millimetres at the safety check's ranges.
+      // Turns in place next to a wall would otherwise leave the wall out of the safety check.
+      ++points_dropped_;
+      if (classify_beam(beam, p_.beam) == BeamKind::kHit && beam.range_m < p_.safety_hit_max_range_m)
+        hits_.push_back(Hit{t_i, s + beam.range_m * Eigen::Vector2d(std::cos(beam.sensor_yaw_rad),
+                                                                    std::sin(beam.sensor_yaw_rad))});
+      continue;
+    }
     grow_seen(s.x(), s.y(), p_.beam.max_range_m + 2 * grid_.geometry().resolution_m);
     const BeamKind kind = grid_.update(beam, p_.beam);
     if (kind == BeamKind::kIgnored) {
@@ -567,6 +581,25 @@ void NavigateCompanion::capture_anchor() {
   event("anchor", fmt("the map seen from the start kept for relocalisation: %.0f occupied cells", occupied));
 }
 
+void NavigateCompanion::move_recent_with_fix(const Pose2d& before, const Pose2d& after) {
+  // The recent poses (for placing the next scan points) and the safety check's raw hits were placed with the
+  // pose before the fix: they move with it, rigidly about the rover. Left where they were, 9 s of hits
+  // placed by poses the fixes had since moved narrowed a 0.6 m passage (the nearest point 0.05 m from the
+  // footprint where the truth had 0.16 m) until the safety check had stopped the rover in it seven times
+  // (pillar_maze seed 3).
+  const double dyaw = wrap_angle_rad(after.yaw_rad - before.yaw_rad);
+  const double cd = std::cos(dyaw), sd = std::sin(dyaw);
+  const auto move = [&](double x, double y) {
+    const double dx = x - before.x_m, dy = y - before.y_m;
+    return Eigen::Vector2d(after.x_m + cd * dx - sd * dy, after.y_m + sd * dx + cd * dy);
+  };
+  for (StampedPose& h : history_) {
+    const Eigen::Vector2d p = move(h.pose.x_m, h.pose.y_m);
+    h.pose = Pose2d{p.x(), p.y(), h.pose.yaw_rad + dyaw};
+  }
+  for (Hit& h : hits_) h.p_W = move(h.p_W.x(), h.p_W.y());
+}
+
 bool NavigateCompanion::try_anchor() {
   if (!anchor_) return false;
   const Pose2d prior = pose();
@@ -617,24 +650,34 @@ bool NavigateCompanion::try_anchor() {
   cov(2, 2) = std::max(cov(2, 2), p_.anchor_yaw_sigma_floor_rad * p_.anchor_yaw_sigma_floor_rad);
   // Nothing is known along a corridor's line: a large variance there.
   if (line.squaredNorm() > 0) cov.topLeftCorner<2, 2>() += 100.0 * line * line.transpose();
+  // The heading the match gives must agree with the filter's within 3 σ of both, or the fit is wrong (one
+  // wall of a sweep laid on another).
+  const double dyaw_fix = wrap_angle_rad(fix.yaw_rad - prior.yaw_rad);
+  const double yaw_var = ekf_.pose_covariance()(2, 2) + cov(2, 2);
+  if (dyaw_fix * dyaw_fix > 9.0 * yaw_var) {
+    ++anchor_heading_rejects_;
+    return false;
+  }
   const double corr = std::hypot(fix.x_m - prior.x_m, fix.y_m - prior.y_m);
   bool applied;
   if (corr < p_.anchor_reset_m) {
     applied = ekf_.update_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov, INFINITY).accepted;
   } else {
-    applied = ekf_.reset_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov);
+    // A reset takes the position, but the heading only as far as the match is surer of it than the filter:
+    // the Kalman weight P / (P + R). Reset to the match's heading outright, a corridor fit whose heading had
+    // σ 0.067 rad turned a gyro heading good to 0.002 rad by −0.124 rad (pillar_maze seed 19, the pose error
+    // then grew from 0.06 to 1.25 m).
+    const double p_yaw = ekf_.pose_covariance()(2, 2);
+    const double yaw = prior.yaw_rad + p_yaw / (p_yaw + cov(2, 2)) * dyaw_fix;
+    cov(2, 2) = p_yaw * cov(2, 2) / (p_yaw + cov(2, 2));
+    applied = ekf_.reset_pose(fix.x_m, fix.y_m, yaw, cov);
   }
   if (!applied) return false;
   ++anchor_fixes_;
   anchor_travel_m_ = travelled_m_;
-  // The recent poses (for placing the next scan points) move with the correction.
   const Pose2d now = pose();
   const double dyaw = wrap_angle_rad(now.yaw_rad - prior.yaw_rad);
-  const double cd = std::cos(dyaw), sd = std::sin(dyaw);
-  for (StampedPose& h : history_) {
-    const double dx = h.pose.x_m - prior.x_m, dy = h.pose.y_m - prior.y_m;
-    h.pose = Pose2d{now.x_m + cd * dx - sd * dy, now.y_m + sd * dx + cd * dy, h.pose.yaw_rad + dyaw};
-  }
+  move_recent_with_fix(prior, now);
   travel_last_ = now;
   event("relocalised", fmt("against the map made at the start: moved %.2f m, turned %.3f rad, score %.2f",
                            std::hypot(now.x_m - prior.x_m, now.y_m - prior.y_m), dyaw, r.best_score) +
@@ -693,7 +736,10 @@ void NavigateCompanion::try_match() {
       } else {
         u = ekf_.update_pose(fix.x_m, fix.y_m, fix.yaw_rad, cov);
       }
-      if (u.accepted) ++matches_accepted_;
+      if (u.accepted) {
+        ++matches_accepted_;
+        move_recent_with_fix(prior, pose());
+      }
     }
   }
   sweep_W_.clear();

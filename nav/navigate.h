@@ -288,6 +288,8 @@ class NavigateCompanion : public companion::Companion {
   bool anchor_valid() const { return anchor_ != nullptr; }
   int anchor_tries() const { return anchor_tries_; }
   int anchor_fixes() const { return anchor_fixes_; }
+  /// Anchor fits refused because their heading disagreed with the filter's beyond 3 σ.
+  int anchor_heading_rejects() const { return anchor_heading_rejects_; }
   /// Matches tried by ScanMatchStatus (kOk, kTooFewPoints, kPoorMatch, kDegenerate).
   const std::array<int, 4>& match_status_counts() const { return match_status_; }
   uint64_t points_mapped() const { return points_mapped_; }
@@ -327,6 +329,8 @@ class NavigateCompanion : public companion::Companion {
   /// Relocalises the current sweep against the start's map when the conditions hold; true when it corrected
   /// the pose (the sweep is not matched against the rover's own map then).
   bool try_anchor();
+  /// Moves the pose history and the raw hits with a fix that took the pose from `before` to `after`.
+  void move_recent_with_fix(const Pose2d& before, const Pose2d& after);
   void capture_anchor();
   /// The work window clipped to the grid, and the occupied cells in it.
   CellWindow grid_work_window(int& occupied) const;
@@ -421,6 +425,7 @@ class NavigateCompanion : public companion::Companion {
   double travelled_m_ = 0, anchor_travel_m_ = 0;
   Pose2d travel_last_;
   int anchor_tries_ = 0, anchor_fixes_ = 0;
+  int anchor_heading_rejects_ = 0;  // anchor fits whose heading disagreed with the gyro's beyond 3 σ
   bool relocalise_every_sweep_ = false;
   std::deque<std::vector<Eigen::Vector2d>> standing_sweeps_B_;  ///< while relocalise_every_sweep_ (body frame)
   double anchor_capture_travel_m_ = 0;

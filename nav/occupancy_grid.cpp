@@ -142,6 +142,9 @@ BeamKind OccupancyGrid::update(const RangeBeam& b, const ConeBeamModel& m) {
       const double phi = std::atan(across / along);
       const double w = std::exp(-phi * phi * inv_two_sigma2);
       if (d < free_end_m) {
+        // A no-return does not clear a surface the map holds: a wall seen at a glancing angle returns too little
+        // light (docs/sensors.md: a wall at 75° incidence is seen to 1.25 m only), so it says nothing about it.
+        if (!hit && log_odds_[i] >= occupied_log_odds_) continue;
         add_clamped(i, w * params_.log_odds_free);
       } else if (hit) {
         add_clamped(i, w * params_.log_odds_hit);

@@ -28,7 +28,9 @@
 ///  - 4 (phase fail, core::kRangeStatusPhaseFail: no usable return, usually nothing in range): free up to
 ///    no_return_free_fraction · max_range_m within the cone's core (|φ| ≤ no_return_core_fraction of the half
 ///    field of view), no hit — a dark or glancing surface can also give status 4, hence only a fraction of
-///    the range and of the cone;
+///    the range and of the cone — and a no-return never lowers a cell that is occupied (its log-odds at or
+///    above logit(occupied_probability)): a thin wall seen at a glancing angle gives no return, and the beams
+///    that pass along it would otherwise erase the wall that the hits from nearer views had drawn;
 ///  - every other status (1 sigma fail, 2 signal fail, 5 hardware fail, 15 timeout, ...), a non-finite
 ///    pose or range, a negative range: nothing is marked.
 #include <cstddef>

@@ -106,10 +106,10 @@ TEST(NavigateAcceptance, MountainSlopeHillsideGoals) {
 }
 
 // KNOWN FAILURE, disabled (README, navigate section): the ridge's 31° flank lies across the direct line to
-// (16, 0) and across the whole terrain, so the goal must be reported unreachable. Today the wheels slip at
-// the foot of the ridge on the scree while the odometry says the rover advances (6 m in 200 s while it stood
-// at x ≈ 9.4 m): the companion believes it crossed and reports "reached" 8.8 m from the goal. It does not
-// tip over. Wheel slip without motion is not detected yet (only stalled wheels are).
+// (16, 0) and across the whole terrain, so the goal must be reported unreachable, not chased. On the
+// scenario's seed it is (no path, 308 s), but on seeds 1, 2, 5, 6 the rover searches along the ridge's foot
+// until the 600 s goal timeout. It does not tip over. Wheel slip without motion is not detected yet (only
+// stalled wheels are).
 TEST(NavigateAcceptance, DISABLED_MountainSlopeGoalBeyondTheRidgeIsUnreachable) {
   REQUIRE_CLI();
   const nlohmann::json j = navigate_json("mountain_slope --goal 4,3 --goal 16,0 --goal-timeout 600");
@@ -261,6 +261,36 @@ TEST(Navigate, SetsTheWheelSpeedGainsOnAScenarioThatDoesNotAskForThem) {
   expect_safe(j);
   expect_reached(j["goals"][0]);
   EXPECT_EQ(j["backoffs"].get<int>(), 0);
+}
+
+// Tests a layout no shipped scenario has: a 9 × 7 m room cut into a Z by two thin walls (x = 3 from the south
+// wall, x = 6 from the north wall), a post in the middle bay, a 3 % grade, µ 0.6, the scenario silent on the
+// gains. The rover must go round both walls to (8, 1) and back to (1.5, 6) without touching anything. Before
+// navigate sent its gains both goals were given up; before a no-return's far free evidence was tapered and
+// kept off occupied cells (nav/occupancy_grid.h), the rover crept into the first wall on 6 of seeds 1–10
+// (its face, met at about 68° at 1.25–1.45 m, had been cleared by no-returns), and near surfaces seen while
+// turning in place faster than the map takes were out of the safety check.
+TEST(NavigateAcceptance, UnseenZRoomIsDrivenRoundWithoutTouchingAWall) {
+  REQUIRE_CLI();
+  const fs::path d = temp_dir("zroom");
+  std::ofstream((d / "z.toml").string())
+      << "[scenario]\nname = \"zroom\"\nduration_s = 5\nseed = 3\n[start]\nx_m = 1.0\ny_m = 1.0\nyaw_rad = 0.0\n"
+         "[terrain]\ntype = \"plane\"\ngrade_y = 0.03\nfriction_coeff = 0.6\nrolling_resistance_coeff = 0.04\n"
+         "[sensors.scanner]\nenabled = true\n"
+         "[[obstacle]]\nkind = \"wall\"\nclosed = true\npoints = [[0.0, 0.0], [9.0, 0.0], [9.0, 7.0], [0.0, 7.0]]\n"
+         "[[obstacle]]\nkind = \"wall\"\npoints = [[3.0, 0.0], [3.0, 4.5]]\n"
+         "[[obstacle]]\nkind = \"wall\"\npoints = [[6.0, 7.0], [6.0, 2.5]]\n"
+         "[[obstacle]]\nkind = \"circle\"\nx_m = 4.5\ny_m = 5.5\nradius_m = 0.3\n"
+         "[[drive]]\nduration_s = 5\nhold = true\n";
+  for (const int seed : {1, 4}) {
+    SCOPED_TRACE(seed);
+    const nlohmann::json j = navigate_json((d / "z.toml").string() + " --goal 8,1 --goal 1.5,6 --goal-timeout 400 --seed " +
+                                           std::to_string(seed));
+    ASSERT_TRUE(j.contains("goals"));
+    expect_safe(j);
+    expect_reached(j["goals"][0]);
+    expect_reached(j["goals"][1]);
+  }
 }
 
 // Tests, with the companion driven directly in the simulator, that a goal outside the companion's map is

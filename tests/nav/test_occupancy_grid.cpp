@@ -102,6 +102,20 @@ TEST(OccupancyGrid, NoReturnFreesAConservativeFractionOfTheRange) {
   for (float l : g.log_odds_data()) EXPECT_LE(l, 0.0f);
 }
 
+// Tests that a no-return never lowers an occupied cell (a wall seen at a glancing angle returns nothing),
+// while it still frees unknown cells and a hit's free evidence still clears an occupied one.
+TEST(OccupancyGrid, NoReturnDoesNotEraseAnOccupiedCell) {
+  nav::OccupancyGrid g = make_grid();
+  for (int i = 0; i < 3; ++i) g.update(beam(0.81, 0), nav::ConeBeamModel{});
+  const double before = log_odds_at(g, 0.81, 0.01);
+  ASSERT_GT(before, 1.0);
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(g.update(beam(8.191, 4), nav::ConeBeamModel{}), nav::BeamKind::kNoReturn);
+  EXPECT_EQ(log_odds_at(g, 0.81, 0.01), before);
+  EXPECT_LT(log_odds_at(g, 0.51, 0.01), -1.0);
+  for (int i = 0; i < 10; ++i) g.update(beam(1.5, 0), nav::ConeBeamModel{});
+  EXPECT_LT(log_odds_at(g, 0.81, 0.01), 0.0) << "a surface seen beyond it clears it";
+}
+
 // Tests that a no-return frees only the cone's core (|φ| ≤ no_return_core_fraction · 12.5° = 5°): a cell 10°
 // off the axis at 0.8 m stays unknown after a no-return, while a hit at 1.5 m (a surface seen: nothing nearer
 // anywhere in the cone) frees it. A glancing wall at the cone's edge need not return anything: freeing the
