@@ -1,7 +1,9 @@
 // georover hil — run a scenario with the real firmware .elf inside simavr in the loop (docs/hil.md).
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdio>
+#include <thread>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -15,6 +17,7 @@
 #include "apps/georover/scenario_arg.h"
 #include "hil/flashed_params.h"
 #include "hil/hil_controller.h"
+#include "sim/run/pty_relay.h"
 #include "sim/run/runner.h"
 #include "sim/scenario/scenario.h"
 
@@ -28,7 +31,59 @@ struct HilArgs {
   std::optional<uint64_t> seed;       // empty: the scenario's
   bool json = false;
   bool profile = false;
+  bool pty = false;
 };
+
+// `hil --pty`: the firmware's serial port on a pseudo-terminal, at wall-clock pace, until the duration or
+// Ctrl-C. The companion is whatever program opens the printed path.
+int run_pty_bridge(const sim::Scenario& sc, const hil::HilParams& hp, uint64_t seed, double duration_s, bool json) {
+  hil::HilParams p = hp;
+  p.seed = seed;
+  hil::HilController ctl(p, sc);
+  std::unique_ptr<sim::PtyRelay> relay;
+  try {
+    relay = std::make_unique<sim::PtyRelay>();
+  } catch (const std::runtime_error& e) {
+    std::cerr << "georover hil: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  sim::Simulation simulation(sc, seed, &ctl, relay.get());
+  std::fprintf(stderr, "georover hil: the simulated rover's serial port is %s (the firmware %s in simavr, at wall-clock pace; Ctrl-C ends)\n",
+               relay->port_path().c_str(), hp.firmware.c_str());
+  std::fflush(stderr);
+  const StopSignals stop_signals;
+  sim::RunOptions opt;
+  opt.duration_s = duration_s;
+  opt.override_seed = true;
+  opt.seed = seed;
+  opt.stop_requested = [] { return StopSignals::signal() != 0; };
+  const auto wall0 = std::chrono::steady_clock::now();
+  double t_s = 0;
+  opt.on_step = [&] {
+    t_s += sc.step_s;
+    // Pace: the simulated time never runs ahead of the wall clock (a real robot's time is the clock's).
+    const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
+    if (std::chrono::steady_clock::now() < due) std::this_thread::sleep_until(due);
+  };
+  const sim::RunSummary s = simulation.run(opt, nullptr);
+  nlohmann::json j;
+  j["port"] = relay->port_path();
+  j["sim_time_s"] = s.sim_time_s;
+  j["wall_s"] = s.wall_s;
+  j["bytes_to_client"] = relay->bytes_to_client();
+  j["bytes_from_client"] = relay->bytes_from_client();
+  j["bytes_dropped"] = relay->bytes_dropped();
+  j["collisions"] = s.collisions;
+  j["firmware_resets"] = ctl.stats().resets;
+  j["firmware_halted"] = ctl.stats().halted;
+  if (json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::printf("pty bridge %s: %.1f s simulated in %.1f s wall; %llu bytes to the client, %llu from it, %llu dropped\n",
+                relay->port_path().c_str(), s.sim_time_s, s.wall_s, static_cast<unsigned long long>(relay->bytes_to_client()),
+                static_cast<unsigned long long>(relay->bytes_from_client()), static_cast<unsigned long long>(relay->bytes_dropped()));
+  return ctl.stats().halted ? kExitFailure : kExitOk;
+}
 
 }  // namespace
 
@@ -44,6 +99,10 @@ void register_hil(CLI::App& app, int* exit_code) {
              "Simulated time (s); default: the scenario's");
   add_integer(*cmd, "--seed", &a->seed, scenario_key_spec("scenario.seed"), "Seed of the sensor noise; default: the scenario's");
   cmd->add_flag("--json", a->json, "Print the summary as JSON");
+  cmd->add_flag("--pty", a->pty,
+                "Put the firmware's serial port on a pseudo-terminal (its path is printed) at wall-clock pace, instead of the "
+                "scenario's scripted drive: a companion opens it as it opens a real Uno's port (e.g. navigate --port); "
+                "runs until --duration (default 86400 s) or Ctrl-C");
   cmd->add_flag("--profile", a->profile,
                 "Sample the firmware's program counter (every 97 cycles) and report where its cycles go");
   cmd->callback([a, exit_code] {
@@ -77,6 +136,10 @@ void register_hil(CLI::App& app, int* exit_code) {
     if (!errors.empty()) {
       for (const std::string& e : errors) std::cerr << "georover hil: " << e << "\n";
       *exit_code = kExitBadInput;
+      return;
+    }
+    if (a->pty) {
+      *exit_code = run_pty_bridge(sc, hp, a->seed.value_or(sc.seed), a->duration_s.value_or(86400.0), a->json);
       return;
     }
     sim::RunOptions opt;

@@ -1,0 +1,131 @@
+// Tests the real-port code path against the real firmware's bytes, without hardware (issue 12 §1):
+// `georover hil flat_circle --pty` puts the firmware .elf, running in simavr with the simulated rover at
+// wall-clock pace, behind a pseudo-terminal; this test opens the printed path with companion::SerialPort
+// (termios, as /dev/ttyACM0) and drives it through companion::run_over_port with a small companion built on
+// companion::RobotLink: AUTO, then a 0.15 m/s twist for 2 s, which the wheels must reach. Then it closes the port and opens it again (a replug) and
+// the robot is heard again. Bounded: 20 s of wall clock at most.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "companion/port_runner.h"
+#include "companion/robot_link.h"
+#include "companion/serial_port.h"
+#include "sim/scenario/scenario.h"
+#include "sim/run/runner.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Drives the rover: AUTO, then 0.15 m/s ahead; records what the telemetry says.
+struct DriveCompanion : companion::Companion {
+  companion::RobotLink link;
+  std::vector<uint8_t> tx;
+  double last_cmd_s = -1, first_state_s = -1;
+  double max_speed_mps = 0;
+  std::vector<std::pair<double, double>> speeds;  // (t, body speed) in AUTO
+  bool saw_auto = false;
+  explicit DriveCompanion(const companion::RobotConfig& c) : link(c) {}
+  void receive(uint8_t b, double t) override {
+    if (link.receive(b, t) == companion::LinkEvent::kTelemetry) {
+      if (first_state_s < 0) first_state_s = t;
+      if (link.state().mode == core::proto::Mode::kAuto) {
+        saw_auto = true;
+        max_speed_mps = std::max(max_speed_mps, link.state().body_speed_mps);
+        speeds.emplace_back(t, link.state().body_speed_mps);
+      }
+    }
+  }
+  void advance(double t) override {
+    if (!link.has_state() || t - last_cmd_s < 0.1) return;
+    last_cmd_s = t;
+    if (link.state().mode != core::proto::Mode::kAuto)
+      link.encode(companion::RobotCommand::set_mode(core::proto::Mode::kAuto), tx);
+    else
+      link.encode(companion::RobotCommand::twist(0.15, 0.0), tx);
+  }
+  void take_tx(std::vector<uint8_t>& out) override {
+    out.insert(out.end(), tx.begin(), tx.end());
+    tx.clear();
+  }
+};
+
+TEST(PtyBridge, RealPortCodeDrivesTheFirmwareInSimavrAndSurvivesAReplug) {
+  if (!fs::exists(GEOROVER_CLI)) GTEST_SKIP() << "georover not built";
+  const fs::path err = fs::temp_directory_path() / "georover_test_pty_bridge.err";
+  fs::remove(err);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string e = err.string();
+    if (!freopen(e.c_str(), "w", stderr) || !freopen("/dev/null", "w", stdout)) _exit(126);
+    execl(GEOROVER_CLI, GEOROVER_CLI, "hil", "flat_circle", "--pty", "--duration", "20", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  std::string port_path;
+  for (int i = 0; i < 200 && port_path.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    std::ifstream f(err.string());
+    std::stringstream s;
+    s << f.rdbuf();
+    std::smatch m;
+    const std::string text = s.str();
+    if (std::regex_search(text, m, std::regex("serial port is (/dev/pts/[0-9]+)"))) port_path = m[1];
+  }
+  ASSERT_FALSE(port_path.empty()) << "no port printed";
+
+  const sim::Scenario sc = sim::load_scenario("flat_circle");
+  DriveCompanion comp(sim::robot_config(sc));
+  {
+    companion::SerialPort port(port_path, 115200);
+    companion::PortRunParams pp;
+    pp.first_telemetry_timeout_s = 5;
+    const auto t0 = std::chrono::steady_clock::now();
+    const companion::PortRunResult r = companion::run_over_port(
+        comp, port, pp, [&](double t) { return (comp.first_state_s >= 0 && t - comp.first_state_s > 2.0) || t > 8; }, nullptr);
+    EXPECT_EQ(r.end, companion::PortRunEnd::kStopped) << r.message;
+    std::printf("first run: %.2f s wall, %llu telemetry frames, %llu bytes in, %llu out, max speed %.3f m/s\n", r.wall_s,
+                static_cast<unsigned long long>(r.telemetry_frames), static_cast<unsigned long long>(r.bytes_rx),
+                static_cast<unsigned long long>(r.bytes_tx), comp.max_speed_mps);
+    EXPECT_GT(r.telemetry_frames, 5u);
+    EXPECT_TRUE(comp.saw_auto);
+    // The mean speed of the last 0.5 s: the twist held (the firmware's own PID gains: no SetPidGains sent).
+    double sum = 0;
+    int n = 0;
+    for (const auto& [t, v] : comp.speeds)
+      if (t > comp.speeds.back().first - 0.5) sum += v, ++n;
+    ASSERT_GT(n, 3);
+    EXPECT_NEAR(sum / n, 0.15, 0.02) << "the firmware did not drive the 0.15 m/s twist (max " << comp.max_speed_mps << ")";
+    EXPECT_EQ(comp.link.health().frame_errors, 0u);
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 9.0);
+  }
+  // Replug: the port closed; open it again and the robot is heard again (it held on the link's loss).
+  {
+    companion::SerialPort port(port_path, 115200);
+    DriveCompanion again(sim::robot_config(sc));
+    companion::PortRunParams pp;
+    pp.first_telemetry_timeout_s = 3;
+    const companion::PortRunResult r =
+        companion::run_over_port(again, port, pp, [&](double) { return again.link.has_state(); }, nullptr);
+    EXPECT_EQ(r.end, companion::PortRunEnd::kStopped) << r.message;
+    EXPECT_TRUE(again.link.has_state());
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status)) << status;
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+}  // namespace
