@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/georover/cmd_navigate.h"
+#include "companion/port_runner.h"
+#include "companion/serial_port.h"
 #include "apps/georover/commands.h"
 #include "apps/georover/controller_arg.h"
 #include "apps/georover/options.h"
@@ -46,6 +48,8 @@ struct NavigateArgs {
   double goal_timeout_s = 600;
   bool json = false;
   bool no_log = false;
+  std::string port;  // a real robot's serial port; empty: the simulator
+  int baud = 115200;
 };
 
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -200,6 +204,12 @@ void register_navigate(CLI::App& app, int* exit_code) {
   add_number(*cmd, "--goal-timeout", &a->goal_timeout_s, NumericSpec{1, 86400, false, false, false, "s"},
              "Simulated time allowed per goal (s); a goal not reached by then is 'timeout'");
   cmd->add_flag("--json", a->json, "Print the result as JSON");
+  cmd->add_option("--port", a->port,
+                  "Drive a real robot on this serial port (e.g. /dev/ttyACM0, or the path `georover hil --pty` prints) at "
+                  "wall-clock pace instead of the simulator; the scenario describes the robot and its ground's bounds, and "
+                  "the truth-based figures are absent (null)");
+  add_integer(*cmd, "--baud", &a->baud, NumericSpec{9600, 2000000, false, false, true, "bit/s"},
+              "Serial bit rate with --port (default 115200, the firmware's)");
   cmd->callback([a, exit_code] {
     const char* who = "georover navigate";
     sim::Scenario sc;
@@ -226,8 +236,21 @@ void register_navigate(CLI::App& app, int* exit_code) {
     np.goal_timeout_s = a->goal_timeout_s;
     std::string calibration_note;
     if (!apply_calibration_arg(a->calibration, np, &calibration_note, who, exit_code)) return;
-    std::unique_ptr<sim::RobotController> ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
-    if (!ctl) return;
+    const bool real = !a->port.empty();
+    std::unique_ptr<companion::SerialPort> port;
+    std::unique_ptr<sim::RobotController> ctl;
+    if (real) {
+      try {
+        port = std::make_unique<companion::SerialPort>(a->port, uint32_t(a->baud));
+      } catch (const std::exception& e) {
+        std::cerr << who << ": --port: " << e.what() << "\n";
+        *exit_code = kExitBadInput;
+        return;
+      }
+    } else {
+      ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
+      if (!ctl) return;
+    }
 
     std::unique_ptr<nav::NavigateCompanion> comp;
     try {
@@ -238,7 +261,8 @@ void register_navigate(CLI::App& app, int* exit_code) {
       return;
     }
     const uint64_t seed = a->seed.value_or(sc.seed);
-    sim::Simulation simulation(sc, seed, ctl.get(), comp.get());
+    std::unique_ptr<sim::Simulation> simulation;
+    if (!real) simulation = std::make_unique<sim::Simulation>(sc, seed, ctl.get(), comp.get());
 
     // Output folder and logs.
     namespace fs = std::filesystem;
@@ -307,27 +331,18 @@ void register_navigate(CLI::App& app, int* exit_code) {
     sim::RunOptions opt;
     opt.duration_s = bound_s;
     std::string io_error;
-    opt.on_step = [&] {
-      t_s += sc.step_s;
-      const sim::VehicleState& v = simulation.vehicle().state();
+    // One tick of progress and logging at time t_s; truth = the simulator's pose (NaN on a real robot).
+    auto tick = [&](double truth_x, double truth_y, double truth_yaw) {
       const nav::Pose2d e = comp->pose();
-      pose_error_now = std::hypot(e.x_m - v.x_m, e.y_m - v.y_m);
-      pose_error_max = std::max(pose_error_max, pose_error_now);
-      for (size_t i = 0; i < n_goals; ++i) {
-        const nav::GoalResult& r = comp->goals()[i];
-        if (!goal_seen[i] && r.end_s >= 0) {
-          goal_seen[i] = true;
-          goal_error[i] = std::hypot(v.x_m - goals[i].x_m, v.y_m - goals[i].y_m);
-        }
-      }
       if (tty && std::chrono::steady_clock::now() >= next_draw) {
         next_draw = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
         const int k = comp->active_goal();
         if (k >= 0)
-          std::fprintf(stderr, "\r  goal %d/%zu (%.2f, %.2f): %.1f m left, %.2f m/s, %.0f s simulated   ", k + 1, n_goals,
-                       goals[size_t(k)].x_m, goals[size_t(k)].y_m, comp->remaining_m(), comp->last_command().v_mps, t_s);
+          std::fprintf(stderr, "\r  goal %d/%zu (%.2f, %.2f): %.1f m left, %.2f m/s, %.0f s %s   ", k + 1, n_goals,
+                       goals[size_t(k)].x_m, goals[size_t(k)].y_m, comp->remaining_m(), comp->last_command().v_mps, t_s,
+                       real ? "on the robot" : "simulated");
         else
-          std::fprintf(stderr, "\r  scanning, %.0f s simulated                                        ", t_s);
+          std::fprintf(stderr, "\r  scanning, %.0f s %s                                        ", t_s, real ? "on the robot" : "simulated");
         drawn = true;
       }
       if (!log || !io_error.empty()) return;
@@ -335,7 +350,7 @@ void register_navigate(CLI::App& app, int* exit_code) {
         if (t_s >= next_est_s) {
           next_est_s += 0.1;
           const nav::Twist2d c = comp->last_command();
-          const double row[15] = {t_s, e.x_m, e.y_m, e.yaw_rad, v.x_m, v.y_m, v.yaw_rad, pose_error_now, comp->ekf().chi(),
+          const double row[15] = {t_s, e.x_m, e.y_m, e.yaw_rad, truth_x, truth_y, truth_yaw, real ? NAN : pose_error_now, comp->ekf().chi(),
                                   comp->gyro_bias_radps(), double(comp->active_goal() + 1), c.v_mps, c.omega_radps,
                                   comp->free_ahead_m(), std::min(comp->obstacle_distance_m(), 99.0)};
           log->db().insert(t_est, row, 15);
@@ -368,17 +383,59 @@ void register_navigate(CLI::App& app, int* exit_code) {
         io_error = x.what();
       }
     };
+    opt.on_step = [&] {
+      t_s += sc.step_s;
+      const sim::VehicleState& v = simulation->vehicle().state();
+      const nav::Pose2d e = comp->pose();
+      pose_error_now = std::hypot(e.x_m - v.x_m, e.y_m - v.y_m);
+      pose_error_max = std::max(pose_error_max, pose_error_now);
+      for (size_t i = 0; i < n_goals; ++i) {
+        const nav::GoalResult& r = comp->goals()[i];
+        if (!goal_seen[i] && r.end_s >= 0) {
+          goal_seen[i] = true;
+          goal_error[i] = std::hypot(v.x_m - goals[i].x_m, v.y_m - goals[i].y_m);
+        }
+      }
+      tick(v.x_m, v.y_m, v.yaw_rad);
+    };
     const StopSignals stop_signals;
     opt.stop_requested = [&] { return comp->finished() || StopSignals::signal() != 0 || !io_error.empty(); };
-    const sim::RunSummary s = simulation.run(opt, log.get());
+    sim::RunSummary s;
+    companion::PortRunResult link_run;
+    if (real) {
+      companion::PortRunParams pp;
+      pp.max_duration_s = bound_s;
+      const auto on_event = [&](double t, const char* kind, const std::string& detail) {
+        if (log && io_error.empty()) {
+          try {
+            log->db().insert_mixed(t_events, {t, 0, 0}, {nullptr, kind, detail.c_str()});
+          } catch (const std::exception& x) {
+            io_error = x.what();
+          }
+        }
+        if (!a->json) std::fprintf(stderr, "%s  %s: %s\n", drawn ? "\n" : "", kind, detail.c_str());
+        drawn = false;
+      };
+      link_run = companion::run_over_port(*comp, *port, pp,
+                                          [&](double t) {
+                                            t_s = t;
+                                            tick(NAN, NAN, NAN);
+                                            return opt.stop_requested();
+                                          },
+                                          on_event);
+      s.sim_time_s = link_run.wall_s;
+      s.distance_m = NAN;
+    } else {
+      s = simulation->run(opt, log.get());
+    }
     if (drawn) std::fprintf(stderr, "\n");
     const int stopped_by = StopSignals::signal();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
     nlohmann::json j;
-    j["status"] = stopped_by ? "interrupted" : comp->finished() ? "done" : "time_limit";
+    j["status"] = stopped_by ? "interrupted" : comp->finished() ? "done" : real && link_run.end != companion::PortRunEnd::kDurationLimit ? "link_failed" : "time_limit";
     j["scenario"] = sc.name;
-    j["controller"] = a->controller;
+    j["controller"] = real ? "port" : a->controller;
     j["seed"] = seed;
     j["calibration"] = calibration_note;
     nlohmann::json jg = nlohmann::json::array();
@@ -403,12 +460,23 @@ void register_navigate(CLI::App& app, int* exit_code) {
     j["goals_reached"] = reached;
     j["sim_time_s"] = s.sim_time_s;
     j["wall_s"] = wall_s;
-    j["distance_m"] = s.distance_m;
-    j["collisions"] = s.collisions;
-    j["tipped_over"] = s.tipped_over;
-    j["max_tilt_deg"] = s.max_tilt_deg;
-    j["pose_error_final_m"] = pose_error_now;
-    j["pose_error_max_m"] = pose_error_max;
+    if (real) {
+      // A real robot: no truth, so nothing of it is reported.
+      for (const char* k : {"distance_m", "collisions", "tipped_over", "max_tilt_deg", "pose_error_final_m", "pose_error_max_m"})
+        j[k] = nullptr;
+      j["port"] = a->port;
+      j["link"] = {{"end", companion::to_string(link_run.end)}, {"message", link_run.message},
+                   {"bytes_rx", link_run.bytes_rx}, {"bytes_tx", link_run.bytes_tx},
+                   {"telemetry_frames", link_run.telemetry_frames}, {"link_losses", link_run.link_losses},
+                   {"reconnects", link_run.reconnects}};
+    } else {
+      j["distance_m"] = s.distance_m;
+      j["collisions"] = s.collisions;
+      j["tipped_over"] = s.tipped_over;
+      j["max_tilt_deg"] = s.max_tilt_deg;
+      j["pose_error_final_m"] = pose_error_now;
+      j["pose_error_max_m"] = pose_error_max;
+    }
     j["replans"] = comp->replans();
     j["safety_stops"] = comp->safety_stops();
     j["backoffs"] = comp->backoffs();
@@ -470,17 +538,30 @@ void register_navigate(CLI::App& app, int* exit_code) {
                     g["status"].get<std::string>().c_str(), g["time_s"].get<double>(), goal_error[i],
                     g["reason"].get<std::string>().c_str());
       }
-      std::printf("  run             %s: %.1f s simulated in %.2f s wall; %.2f m driven; %d collisions; %s\n",
-                  j["status"].get<std::string>().c_str(), s.sim_time_s, wall_s, s.distance_m, s.collisions,
-                  s.tipped_over ? "TIPPED OVER" : "upright");
-      std::printf("  localisation    pose error final %.3f m, max %.3f m; chi %.3f; %d of %d scan matches accepted\n",
-                  pose_error_now, pose_error_max, comp->ekf().chi(), comp->matches_accepted(), comp->matches_tried());
+      if (real) {
+        std::printf("  run             %s: %.1f s on the robot on %s; link %s%s%s; %llu telemetry frames, %d losses, %d reconnects\n",
+                    j["status"].get<std::string>().c_str(), s.sim_time_s, a->port.c_str(), companion::to_string(link_run.end),
+                    link_run.message.empty() ? "" : ": ", link_run.message.c_str(),
+                    static_cast<unsigned long long>(link_run.telemetry_frames), link_run.link_losses, link_run.reconnects);
+        std::printf("  localisation    chi %.3f; %d of %d scan matches accepted (no truth on a real robot)\n", comp->ekf().chi(),
+                    comp->matches_accepted(), comp->matches_tried());
+      } else {
+        std::printf("  run             %s: %.1f s simulated in %.2f s wall; %.2f m driven; %d collisions; %s\n",
+                    j["status"].get<std::string>().c_str(), s.sim_time_s, wall_s, s.distance_m, s.collisions,
+                    s.tipped_over ? "TIPPED OVER" : "upright");
+        std::printf("  localisation    pose error final %.3f m, max %.3f m; chi %.3f; %d of %d scan matches accepted\n",
+                    pose_error_now, pose_error_max, comp->ekf().chi(), comp->matches_accepted(), comp->matches_tried());
+      }
       std::printf("  planning        %d replans, %d safety stops, %d back-offs\n", comp->replans(), comp->safety_stops(),
                   comp->backoffs());
       if (log) std::printf("  outputs         %s/{log.sqlite,map.pgm,map.yaml,est_pose.csv,plans.csv,goals.csv,...}\n", dir.c_str());
     }
     std::fflush(stdout);
     *exit_code = stopped_by ? 128 + stopped_by : kExitOk;
+    if (real && !stopped_by && (link_run.end == companion::PortRunEnd::kNoTelemetry || link_run.end == companion::PortRunEnd::kLinkLost)) {
+      std::cerr << who << ": " << link_run.message << "\n";
+      *exit_code = kExitFailure;
+    }
   });
 }
 
