@@ -147,26 +147,9 @@ TEST(PtyBridge, NavigateOnAMissingPortIsOneLineAndExit2) {
 
 TEST(PtyBridge, RealPortCodeDrivesTheFirmwareInSimavrAndSurvivesAReplug) {
   if (!fs::exists(GEOROVER_CLI)) GTEST_SKIP() << "georover not built";
-  const fs::path err = fs::temp_directory_path() / "georover_test_pty_bridge.err";
-  fs::remove(err);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string e = err.string();
-    if (!freopen(e.c_str(), "w", stderr) || !freopen("/dev/null", "w", stdout)) _exit(126);
-    execl(GEOROVER_CLI, GEOROVER_CLI, "hil", "flat_circle", "--pty", "--duration", "20", static_cast<char*>(nullptr));
-    _exit(127);
-  }
   std::string port_path;
-  for (int i = 0; i < 200 && port_path.empty(); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    std::ifstream f(err.string());
-    std::stringstream s;
-    s << f.rdbuf();
-    std::smatch m;
-    const std::string text = s.str();
-    if (std::regex_search(text, m, std::regex("serial port is (/dev/pts/[0-9]+)"))) port_path = m[1];
-  }
+  const pid_t pid = start_bridge("flat_circle", "20", fs::temp_directory_path() / "georover_test_pty_bridge.err", &port_path);
+  ASSERT_GT(pid, 0);
   ASSERT_FALSE(port_path.empty()) << "no port printed";
 
   const sim::Scenario sc = sim::load_scenario("flat_circle");
