@@ -183,6 +183,7 @@ std::string validate(const NavigateParams& p) {
       {"tip_margin_stop_rad", p.tip_margin_stop_rad, -1, 1.5},
       {"attitude_filter_s", p.attitude_filter_s, 0, 100},
       {"safety_stop_replan_s", p.safety_stop_replan_s, 0.1, 600},
+      {"safety_turn_min_rad", p.safety_turn_min_rad, 0, 3.2},
       {"max_backoffs_per_goal", double(p.max_backoffs_per_goal), 0, 1e6},
       {"min_clearance_m", p.min_clearance_m, 0, 1},
       {"initial_bias_radps", p.initial_bias_radps, -10, 10},
@@ -1033,6 +1034,16 @@ Twist2d NavigateCompanion::drive_command(double t_s) {
     sr.twist = Twist2d{};
     sr.action = SafetyAction::kStopped;
     sr.time_to_contact_s = 0;
+  }
+  if (sr.action == SafetyAction::kStopped && p_.safety_turn_min_rad > 0 && out.status == FollowerStatus::kFollowing) {
+    // Stopped near a point while the path bends away from the heading (a passage met obliquely): turn in place
+    // towards the lookahead point when the turn is safe. Creeping on, the rover stopped, backed off and came
+    // back the same way until the goal was given up (pillar_maze seed 7 at a 0.6 m passage's wall end).
+    const double herr = wrap_angle_rad(std::atan2(out.lookahead_point.y() - q.y_m, out.lookahead_point.x() - q.x_m) - q.yaw_rad);
+    if (std::abs(herr) > p_.safety_turn_min_rad) {
+      const SafetyResult st = check_twist(p_.safety, q, Twist2d{0, std::copysign(0.5 * p_.follower.rotate_speed_radps, herr)}, pts);
+      if (st.action != SafetyAction::kStopped && (d_obs >= p_.min_clearance_m || moves_away(q, st.twist, pts, d_obs))) sr = st;
+    }
   }
   if (sr.action == SafetyAction::kStopped) {
     if (safety_stop_since_s_ < 0) {

@@ -196,6 +196,9 @@ struct NavigateParams {
   double tip_margin_stop_rad = 0.15;   ///< static tip-over margin below this: back off, mark ahead (rad)
   double attitude_filter_s = 0.3;      ///< time constant of the attitude low-pass (s)
   double safety_stop_replan_s = 2.0;   ///< stopped by the safety check this long: replan (s)
+  /// Stopped by the safety check while the lookahead point lies more than this off the heading: turn in place
+  /// towards it instead, when the turn itself is safe (rad), ≥ 0; 0 = never.
+  double safety_turn_min_rad = 0.15;
   int max_backoffs_per_goal = 6;       ///< more stuck/tilt events than this: the goal is unreachable
   // Gyro bias. By default the companion estimates it only while the rover stands in HOLD, from 1 s after the
   // wheels came to rest (the mean gyro

@@ -68,6 +68,19 @@ TEST(NavigateAcceptance, PillarMazeGoalInAPillarIsUnreachableAndTheNextBayIsReac
   expect_reached(j["goals"][1]);
 }
 
+// Tests the pillar maze on seed 7, where the rover meets the first wall's 0.6 m passage at 0.49 rad to it:
+// stopped by the safety check at the wall's end, it must turn in place towards the path and pass. Before the
+// turn (NavigateParams::safety_turn_min_rad) it crept on, stopped, backed off and came back seven times, and
+// gave the reachable second goal up as unreachable.
+TEST(NavigateAcceptance, PillarMazePassageMetObliquelyIsPassed) {
+  REQUIRE_CLI();
+  const nlohmann::json j = navigate_json("pillar_maze --goal 2,7 --goal 4.5,6 --goal-timeout 600 --seed 7");
+  ASSERT_TRUE(j.contains("goals"));
+  expect_safe(j);
+  EXPECT_EQ(j["goals"][0]["status"], "unreachable");
+  expect_reached(j["goals"][1]);
+}
+
 // Tests, in the mine gallery (a 3 m drift on a 3 % grade, mud, a pillar, fallen rock, a side chamber), that
 // the rover reaches the chamber 15 m up the drift within 0.3 m of the truth, without a collision.
 // Disabled before the skid-turn slide model and the point-to-line scan matching (nav-robust): seeds 1–10 then
