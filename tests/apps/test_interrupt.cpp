@@ -218,7 +218,9 @@ TEST(Interrupt, Sigkill9KeepsCommittedData) {
   const double db_last_t = query(db, "SELECT MAX(t_s) FROM samples", true);
   const auto [rows, csv_last_t] = check_csv(c.log() + "/samples.csv");
   ASSERT_GT(rows, 0u);
-  EXPECT_GE(db_last_t, csv_last_t - 1.0) << "the database lags the CSV by more than a simulated second";
+  // A commit follows a simulated second since the last one, so the CSV can be a second and one log period
+  // (50 Hz) ahead when the kill lands between a row and its commit (seen once: 1.02 s, in the -O1 ASan run).
+  EXPECT_GE(db_last_t, csv_last_t - 1.0 - 0.02 - 1e-9) << "the database lags the CSV by more than a simulated second";
   EXPECT_GE(db_last_t, 25.0);
   // Every row up to there, none missing: one per log period (50 Hz) from t = 0.
   EXPECT_EQ(query(db, "SELECT COUNT(*) FROM samples", true), std::round(db_last_t * 50.0) + 1.0);
