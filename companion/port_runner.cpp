@@ -52,6 +52,12 @@ const char* to_string(PortRunEnd e) {
 PortRunResult run_over_port(Companion& companion, SerialPort& port, const PortRunParams& params,
                             const std::function<bool(double t_s)>& stop_requested,
                             const std::function<void(double t_s, const char* kind, const std::string& detail)>& on_event) {
+  return run_over_port(companion, port, nullptr, params, stop_requested, on_event);
+}
+
+PortRunResult run_over_port(Companion& companion, SerialPort& port, SerialPort* board_port, const PortRunParams& params,
+                            const std::function<bool(double t_s)>& stop_requested,
+                            const std::function<void(double t_s, const char* kind, const std::string& detail)>& on_event) {
   validate(params);
   using clock = std::chrono::steady_clock;
   const clock::time_point t0 = clock::now();
@@ -62,6 +68,7 @@ PortRunResult run_over_port(Companion& companion, SerialPort& port, const PortRu
   PortRunResult res;
   core::proto::HostDecoder decoder;
   core::proto::Message msg;
+  BoardLink board_monitor;  // the runner's own decoder of the board's frames: when it has spoken, and counters
   std::vector<uint8_t> rx, tx;
   const int tick_ms = std::max(1, int(std::lround(params.tick_s * 1e3)));
   const int write_ms = std::max(1, int(std::lround(params.write_timeout_s * 1e3)));
@@ -72,10 +79,28 @@ PortRunResult run_over_port(Companion& companion, SerialPort& port, const PortRu
   double last_try_s = 0;
   if (port.is_open()) log(0, "link_open", port.path() + fmt_s(" at %.0f bit/s: waiting for the robot's first Telemetry", port.baud()));
 
+  // The board's line: the same life, but it never ends the run.
+  bool board_heard = false, board_silent_logged = false;
+  double board_opened_s = 0, board_lost_s = -1, board_last_try_s = 0;
+  uint64_t board_telemetry_seen = 0;
+  if (board_port) {
+    if (board_port->is_open())
+      log(0, "board_open", board_port->path() + fmt_s(" at %.0f bit/s: waiting for the sensor board's first Telemetry", board_port->baud()));
+    else
+      board_lost_s = 0;
+  }
+  const auto board_lost = [&](double t) {
+    ++res.board_link_losses;
+    board_lost_s = board_last_try_s = t;
+    board_heard = false;
+    log(t, "board_lost", board_port->last_error());
+  };
+
   const auto finish = [&](PortRunEnd e, const std::string& m) {
     res.end = e;
     res.message = m;
     res.wall_s = now_s();
+    res.board = board_monitor.health();
     return res;
   };
 
@@ -126,6 +151,42 @@ PortRunResult run_over_port(Companion& companion, SerialPort& port, const PortRu
         return finish(PortRunEnd::kLinkLost, port.path() + fmt_s(": the robot has been gone for %.0f s (", t - lost_s) +
                                                  port.last_error() + ")");
     }
+    if (board_port) {
+      if (board_port->is_open()) {
+        rx.clear();
+        const bool ok = board_port->read_some(rx, 0);
+        t = now_s();
+        for (uint8_t b : rx) {
+          companion.receive_board(b, t);
+          board_monitor.receive(b, t);
+        }
+        res.board_bytes_rx += rx.size();
+        if (board_monitor.health().telemetry > board_telemetry_seen) {
+          board_telemetry_seen = board_monitor.health().telemetry;
+          if (!board_heard) {
+            board_heard = true;
+            board_silent_logged = false;
+            log(t, "board_telemetry", fmt_s("first sensor board Telemetry %.2f s after its port opened", t - board_opened_s));
+          }
+        }
+        if (!ok) {
+          board_lost(t);
+        } else if (!board_heard && !board_silent_logged && t - board_opened_s > params.first_telemetry_timeout_s) {
+          board_silent_logged = true;
+          log(t, "board_silent", board_port->path() + fmt_s(": no Telemetry from the sensor board within %.1f s of opening its port",
+                                                            params.first_telemetry_timeout_s));
+        }
+      } else if (t - board_last_try_s >= params.reconnect_period_s) {
+        board_last_try_s = t;
+        if (board_lost_s < 0) board_lost_s = t;
+        if (board_port->reopen()) {
+          ++res.board_reconnects;
+          board_opened_s = t;
+          log(t, "board_back", fmt_s("sensor board port open again after %.1f s", t - board_lost_s));
+          board_lost_s = -1;
+        }
+      }
+    }
     companion.advance(t);
     tx.clear();
     companion.take_tx(tx);
@@ -140,6 +201,14 @@ PortRunResult run_over_port(Companion& companion, SerialPort& port, const PortRu
         decoder.reset_frame();
         log(t, "link_lost", port.last_error());
       }
+    }
+    tx.clear();
+    companion.take_board_tx(tx);
+    if (board_port && board_heard && !tx.empty() && board_port->is_open()) {
+      if (board_port->write_all(tx.data(), tx.size(), write_ms))
+        res.board_bytes_tx += tx.size();
+      else
+        board_lost(t);
     }
     if (stop_requested && stop_requested(t)) return finish(PortRunEnd::kStopped, "");
   }

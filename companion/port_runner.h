@@ -13,11 +13,17 @@
 ///    the firmware holds on its own when commands stop); after reconnect_timeout_s without the port the run
 ///    ends as "link lost";
 ///  - back: the port opened again — again nothing is sent until a Telemetry has arrived.
+/// A second port, the sensor board's (core/board_protocol.h), may be given: its bytes go to receive_board()
+/// and take_board_tx()'s to it, with the same rules (nothing sent before its first Telemetry; lost → reopened
+/// every reconnect_period_s) except that the board never ends the run: a silent or missing board is the
+/// companion's to judge (the mission flags its sensors as failed by its own timeout), and is logged here
+/// ("board_open", "board_telemetry", "board_silent", "board_lost", "board_back").
 /// Time is the steady clock since the start (s).
 #include <cstdint>
 #include <functional>
 #include <string>
 
+#include "companion/board_link.h"
 #include "companion/companion.h"
 #include "companion/serial_port.h"
 
@@ -52,11 +58,20 @@ struct PortRunResult {
   uint64_t telemetry_frames = 0;  ///< valid Telemetry frames seen (the runner's own decoder)
   int link_losses = 0;            ///< times the port was lost
   int reconnects = 0;             ///< times it came back
+  /// The sensor board's port (all 0 without one); its frames as the runner's own BoardLink decoded them.
+  uint64_t board_bytes_rx = 0, board_bytes_tx = 0;
+  int board_link_losses = 0, board_reconnects = 0;
+  BoardLinkHealth board;
 };
 
 /// Runs until stop_requested() (checked every tick, after advance) or an end above. on_event gets
 /// (time_s, kind, detail) for "link" events: kind is "link_open", "telemetry", "link_lost", "link_back".
 PortRunResult run_over_port(Companion& companion, SerialPort& port, const PortRunParams& params,
+                            const std::function<bool(double t_s)>& stop_requested,
+                            const std::function<void(double t_s, const char* kind, const std::string& detail)>& on_event);
+
+/// The same, with the sensor board on its own port (null: none).
+PortRunResult run_over_port(Companion& companion, SerialPort& port, SerialPort* board_port, const PortRunParams& params,
                             const std::function<bool(double t_s)>& stop_requested,
                             const std::function<void(double t_s, const char* kind, const std::string& detail)>& on_event);
 

@@ -32,17 +32,22 @@ struct HilArgs {
   bool json = false;
   bool profile = false;
   bool pty = false;
+  std::string link;                    // --pty: a symbolic link kept at the robot's pty
+  std::optional<double> unplug_at_s;   // --pty: pull the robot's cable out at this simulated time
+  double unplug_for_s = 2.0;           // ... for this long
 };
 
 // `hil --pty`: the firmware's serial port on a pseudo-terminal, at wall-clock pace, until the duration or
 // Ctrl-C. The companion is whatever program opens the printed path.
-int run_pty_bridge(const sim::Scenario& sc, const hil::HilParams& hp, uint64_t seed, double duration_s, bool json) {
+int run_pty_bridge(const sim::Scenario& sc, const hil::HilParams& hp, uint64_t seed, double duration_s, bool json,
+                   const HilArgs& a) {
   hil::HilParams p = hp;
   p.seed = seed;
   hil::HilController ctl(p, sc);
   std::unique_ptr<sim::PtyRelay> relay;
   try {
-    relay = std::make_unique<sim::PtyRelay>();
+    relay = std::make_unique<sim::PtyRelay>(sc.sensor_board.enabled);
+    if (!a.link.empty()) relay->set_link(a.link);
   } catch (const std::runtime_error& e) {
     std::cerr << "georover hil: " << e.what() << "\n";
     return kExitFailure;
@@ -50,29 +55,55 @@ int run_pty_bridge(const sim::Scenario& sc, const hil::HilParams& hp, uint64_t s
   sim::Simulation simulation(sc, seed, &ctl, relay.get());
   std::fprintf(stderr, "georover hil: the simulated rover's serial port is %s (the firmware %s in simavr, at wall-clock pace; Ctrl-C ends)\n",
                relay->port_path().c_str(), hp.firmware.c_str());
+  if (!relay->board_port_path().empty())
+    std::fprintf(stderr, "georover hil: the simulated sensor board's serial port is %s\n", relay->board_port_path().c_str());
+  if (!relay->link_path().empty()) std::fprintf(stderr, "georover hil: %s links to it\n", relay->link_path().c_str());
   std::fflush(stderr);
   const StopSignals stop_signals;
+  std::string io_error;
   sim::RunOptions opt;
   opt.duration_s = duration_s;
   opt.override_seed = true;
   opt.seed = seed;
-  opt.stop_requested = [] { return StopSignals::signal() != 0; };
+  opt.stop_requested = [&] { return StopSignals::signal() != 0 || !io_error.empty(); };
   const auto wall0 = std::chrono::steady_clock::now();
   double t_s = 0;
+  int unplugs = 0;
   opt.on_step = [&] {
     t_s += sc.step_s;
+    if (a.unplug_at_s && unplugs == 0 && t_s >= *a.unplug_at_s) {
+      relay->unplug();
+      ++unplugs;
+      std::fprintf(stderr, "georover hil: %.2f s: the rover's cable is unplugged for %.1f s\n", t_s, a.unplug_for_s);
+    } else if (unplugs == 1 && !relay->plugged() && t_s >= *a.unplug_at_s + a.unplug_for_s) {
+      try {
+        relay->replug();
+        std::fprintf(stderr, "georover hil: %.2f s: plugged in again: the simulated rover's serial port is %s\n", t_s,
+                     relay->port_path().c_str());
+      } catch (const std::runtime_error& e) {
+        io_error = e.what();
+      }
+    }
     // Pace: the simulated time never runs ahead of the wall clock (a real robot's time is the clock's).
     const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
     if (std::chrono::steady_clock::now() < due) std::this_thread::sleep_until(due);
   };
   const sim::RunSummary s = simulation.run(opt, nullptr);
+  if (!io_error.empty()) {
+    std::cerr << "georover hil: " << io_error << "\n";
+    return kExitFailure;
+  }
   nlohmann::json j;
+  j["unplugs"] = unplugs;
   j["port"] = relay->port_path();
   j["sim_time_s"] = s.sim_time_s;
   j["wall_s"] = s.wall_s;
   j["bytes_to_client"] = relay->bytes_to_client();
   j["bytes_from_client"] = relay->bytes_from_client();
   j["bytes_dropped"] = relay->bytes_dropped();
+  if (!relay->board_port_path().empty())
+    j["board"] = {{"port", relay->board_port_path()}, {"bytes_to_client", relay->board_bytes_to_client()},
+                  {"bytes_from_client", relay->board_bytes_from_client()}, {"bytes_dropped", relay->board_bytes_dropped()}};
   j["collisions"] = s.collisions;
   j["firmware_resets"] = ctl.stats().resets;
   j["firmware_halted"] = ctl.stats().halted;
@@ -102,7 +133,16 @@ void register_hil(CLI::App& app, int* exit_code) {
   cmd->add_flag("--pty", a->pty,
                 "Put the firmware's serial port on a pseudo-terminal (its path is printed) at wall-clock pace, instead of the "
                 "scenario's scripted drive: a companion opens it as it opens a real Uno's port (e.g. navigate --port); "
-                "runs until --duration (default 86400 s) or Ctrl-C");
+                "runs until --duration (default 86400 s) or Ctrl-C. With [sensor_board] enabled the sensor board's port "
+                "is a second pseudo-terminal (mission --board-port)");
+  cmd->add_option("--link", a->link,
+                  "With --pty: keep a symbolic link at this path to the robot's pty (as udev keeps /dev/ttyACM0), so a "
+                  "client reopens the same name after --unplug-at");
+  add_number(*cmd, "--unplug-at", &a->unplug_at_s, NumericSpec{0, 86400, false, false, false, "s"},
+             "With --pty: pull the robot's cable out at this simulated time: its pty closes (the client's reads fail) and "
+             "a new one opens --unplug-for later (use --link for a name that stays)");
+  add_number(*cmd, "--unplug-for", &a->unplug_for_s, NumericSpec{0.1, 3600, false, false, false, "s"},
+             "With --unplug-at: how long the cable stays out (s); default 2");
   cmd->add_flag("--profile", a->profile,
                 "Sample the firmware's program counter (every 97 cycles) and report where its cycles go");
   cmd->callback([a, exit_code] {
@@ -138,8 +178,13 @@ void register_hil(CLI::App& app, int* exit_code) {
       *exit_code = kExitBadInput;
       return;
     }
+    if (!a->pty && (!a->link.empty() || a->unplug_at_s)) {
+      std::cerr << "georover hil: " << (a->link.empty() ? "--unplug-at" : "--link") << ": needs --pty\n";
+      *exit_code = kExitBadInput;
+      return;
+    }
     if (a->pty) {
-      *exit_code = run_pty_bridge(sc, hp, a->seed.value_or(sc.seed), a->duration_s.value_or(86400.0), a->json);
+      *exit_code = run_pty_bridge(sc, hp, a->seed.value_or(sc.seed), a->duration_s.value_or(86400.0), a->json, *a);
       return;
     }
     sim::RunOptions opt;

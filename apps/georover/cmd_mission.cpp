@@ -27,6 +27,7 @@
 #include "apps/georover/scenario_arg.h"
 #include "apps/georover/sim_log.h"
 #include "apps/georover/stop_signals.h"
+#include "apps/georover/port_arg.h"
 #include "nav/calibration.h"
 #include "nav/map_server.h"
 #include "nav/traversability.h"
@@ -53,6 +54,9 @@ struct MissionArgs {
   bool json = false;
   bool no_log = false;
   bool no_report = false;
+  std::string port;        // a real robot's serial port; empty: the simulator
+  std::string board_port;  // the sensor board's serial port (with --port)
+  int baud = 115200;
 };
 
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -256,6 +260,15 @@ void register_mission(CLI::App& app, int* exit_code) {
                   "R0 of the MQ-4 and MQ-7 measured beforehand in clean air, METHANE_OHM,CO_OHM (each in [1, 1e8] ohm); "
                   "default: measured standing at home after the heaters' warm-up, which assumes the air there is clean");
   cmd->add_flag("--json", a->json, "Print the result as JSON");
+  add_port_options(*cmd, &a->port, &a->baud,
+                  "Run the mission on a real robot on this serial port (e.g. /dev/ttyACM0, or the path `georover hil --pty` "
+                  "prints) at wall-clock pace instead of the simulator; the scenario describes the robot, its area and "
+                  "mission; the truth-based figures (coverage, collisions, home and pose errors, hazards' true errors) are "
+                  "absent (null)");
+  cmd->add_option("--board-port", a->board_port,
+                  "With --port: the sensor board's serial port (gas, O2/H2S, Geiger, seismic, probe, battery; "
+                  "core/board_protocol.h), e.g. /dev/ttyUSB0 or the second path `georover hil --pty` prints; its bit rate "
+                  "is the scenario's [sensor_board] baud");
   cmd->callback([a, exit_code] {
     const char* who = "georover mission";
     sim::Scenario sc;
@@ -288,8 +301,28 @@ void register_mission(CLI::App& app, int* exit_code) {
       mp.methane_r0_ohm = m->real;
       mp.co_r0_ohm = c->real;
     }
-    std::unique_ptr<sim::RobotController> ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
-    if (!ctl) return;
+    const bool real = !a->port.empty();
+    if (!a->board_port.empty() && !real) {
+      std::cerr << who << ": --board-port: needs --port (the simulator has its own sensor board)\n";
+      *exit_code = kExitBadInput;
+      return;
+    }
+    std::unique_ptr<companion::SerialPort> port, board_port;
+    std::unique_ptr<sim::RobotController> ctl;
+    if (real) {
+      port = open_port_arg(a->port, a->baud, who, "--port", exit_code);
+      if (!port) return;
+      if (!a->board_port.empty()) {
+        board_port = open_port_arg(a->board_port, int(sc.sensor_board.baud), who, "--board-port", exit_code);
+        if (!board_port) return;
+      } else if (sc.sensor_board.enabled && !a->json) {
+        std::fprintf(stderr, "%s: no --board-port: the sensor board's quantities (gas, O2, H2S, dose rate, seismic, probe, "
+                             "battery) will be missing and flagged\n", who);
+      }
+    } else {
+      ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
+      if (!ctl) return;
+    }
     std::unique_ptr<mission::MissionCompanion> comp;
     try {
       comp = std::make_unique<mission::MissionCompanion>(mp, sim::robot_config(sc));
@@ -299,9 +332,11 @@ void register_mission(CLI::App& app, int* exit_code) {
       return;
     }
     const uint64_t seed = a->seed.value_or(sc.seed);
-    sim::Simulation simulation(sc, seed, ctl.get(), comp.get());
-    const std::vector<uint8_t> mask = reachable_free_mask(sc, mp);
-    const std::vector<TrueSource> sources = true_sources(sc);
+    std::unique_ptr<sim::Simulation> simulation;
+    if (!real) simulation = std::make_unique<sim::Simulation>(sc, seed, ctl.get(), comp.get());
+    // Truth, outside the companion layer (none on a real robot).
+    const std::vector<uint8_t> mask = real ? std::vector<uint8_t>() : reachable_free_mask(sc, mp);
+    const std::vector<TrueSource> sources = real ? std::vector<TrueSource>() : true_sources(sc);
 
     // Outputs.
     namespace fs = std::filesystem;
@@ -390,7 +425,8 @@ void register_mission(CLI::App& app, int* exit_code) {
     };
     series.reserve(32);
     telemetry::ReportTrack est{"estimated", "#1f77b4", {}, {}}, truth{"true", "#d62728", {}, {}};
-    double t_s = 0, next_row_s = 0, next_map_s = 60, pose_error_max = 0, pose_error_now = 0, coverage = 0;
+    double t_s = 0, next_row_s = 0, next_map_s = 60, pose_error_max = real ? NAN : 0, pose_error_now = real ? NAN : 0;
+    double coverage = NAN;
     double next_coverage_s = 0, next_flush_s = 1.0;
     const bool tty = isatty(STDERR_FILENO) && !a->json;
     const auto wall0 = std::chrono::steady_clock::now();
@@ -401,35 +437,41 @@ void register_mission(CLI::App& app, int* exit_code) {
     sim::RunOptions opt;
     opt.duration_s = bound_s;
     std::string io_error;
-    opt.on_step = [&] {
-      t_s += sc.step_s;
-      const sim::VehicleState& v = simulation.vehicle().state();
+    // One tick at t_s; (truth_x, truth_y) the simulator's position (NaN on a real robot).
+    auto tick = [&](double truth_x, double truth_y) {
       const nav::Pose2d e = comp->navigation().pose();
-      pose_error_now = std::hypot(e.x_m - v.x_m, e.y_m - v.y_m);
-      pose_error_max = std::max(pose_error_max, pose_error_now);
-      if (t_s >= next_coverage_s) {
+      if (!real) {
+        pose_error_now = std::hypot(e.x_m - truth_x, e.y_m - truth_y);
+        pose_error_max = std::max(pose_error_max, pose_error_now);
+      }
+      if (!real && t_s >= next_coverage_s) {
         next_coverage_s = t_s + 5.0;
         coverage = coverage_fraction(mask, *comp);
       }
       if (tty && std::chrono::steady_clock::now() >= next_draw) {
         next_draw = std::chrono::steady_clock::now() + std::chrono::milliseconds(250);
-        std::fprintf(stderr, "\r  %6.0f s  %-11s  explored %6.1f m2 (coverage %3.0f %%)  hazards %zu  samples %zu   ", t_s,
-                     mission::to_string(comp->state()), comp->explored_area_m2(), 100.0 * coverage, comp->hazards().size(),
-                     size_t(std::count_if(comp->samples().begin(), comp->samples().end(), [](const mission::SampleRecord& r) { return r.taken; })));
+        const size_t taken =
+            size_t(std::count_if(comp->samples().begin(), comp->samples().end(), [](const mission::SampleRecord& r) { return r.taken; }));
+        if (real)
+          std::fprintf(stderr, "\r  %6.0f s on the robot  %-11s  explored %6.1f m2  hazards %zu  samples %zu   ", t_s,
+                       mission::to_string(comp->state()), comp->explored_area_m2(), comp->hazards().size(), taken);
+        else
+          std::fprintf(stderr, "\r  %6.0f s  %-11s  explored %6.1f m2 (coverage %3.0f %%)  hazards %zu  samples %zu   ", t_s,
+                       mission::to_string(comp->state()), comp->explored_area_m2(), 100.0 * coverage, comp->hazards().size(), taken);
         drawn = true;
       }
       if (t_s < next_row_s) return;
       next_row_s += 0.1;
       const mission::MissionReadings& r = comp->readings();
       const nav::Twist2d c = comp->navigation().last_command();
-      const double row[26] = {t_s, e.x_m, e.y_m, e.yaw_rad, v.x_m, v.y_m, pose_error_now, double(int(comp->state())),
+      const double row[26] = {t_s, e.x_m, e.y_m, e.yaw_rad, truth_x, truth_y, pose_error_now, double(int(comp->state())),
                               r.methane_raw_ppm, r.at_robot.methane_ppm, r.co_raw_ppm, r.at_robot.co_ppm, r.at_robot.h2s_ppm,
                               r.at_robot.oxygen_vol_pct, r.at_robot.dose_usv_h, r.at_robot.temperature_c,
                               comp->navigation().link().has_state() ? comp->navigation().link().state().tilt_rad : NAN,
                               r.at_robot.tip_margin_rad, r.battery_voltage_v, r.battery_current_a, r.state_of_charge,
                               r.energy_used_wh, r.accel_rms_mps2, c.v_mps, c.omega_radps, coverage};
       est.x_m.push_back(e.x_m), est.y_m.push_back(e.y_m);
-      truth.x_m.push_back(v.x_m), truth.y_m.push_back(v.y_m);
+      if (!real) truth.x_m.push_back(truth_x), truth.y_m.push_back(truth_y);
       struct S {
         const char *chart, *name;
         int col;
@@ -466,43 +508,101 @@ void register_mission(CLI::App& app, int* exit_code) {
         io_error = x.what();
       }
     };
+    opt.on_step = [&] {
+      t_s += sc.step_s;
+      const sim::VehicleState& v = simulation->vehicle().state();
+      tick(v.x_m, v.y_m);
+    };
     const StopSignals stop_signals;
     opt.stop_requested = [&] { return comp->finished() || StopSignals::signal() != 0 || !io_error.empty(); };
-    const sim::RunSummary s = simulation.run(opt, log.get());
+    sim::RunSummary s;
+    companion::PortRunResult link_run;
+    if (real) {
+      companion::PortRunParams pp;
+      pp.max_duration_s = bound_s;
+      int t_link = 0;
+      if (log) t_link = log->db().create_table("link_events", {{"t_s", "REAL"}, {"kind", "TEXT"}, {"detail", "TEXT"}});
+      const auto on_event = [&](double t, const char* kind, const std::string& detail) {
+        if (log && io_error.empty()) {
+          try {
+            log->db().insert_mixed(t_link, {t, 0, 0}, {nullptr, kind, detail.c_str()});
+          } catch (const std::exception& x) {
+            io_error = x.what();
+          }
+        }
+        if (!a->json) std::fprintf(stderr, "%s  %s: %s\n", drawn ? "\n" : "", kind, detail.c_str());
+        drawn = false;
+      };
+      link_run = companion::run_over_port(*comp, *port, board_port.get(), pp,
+                                          [&](double t) {
+                                            t_s = t;
+                                            tick(NAN, NAN);
+                                            return opt.stop_requested();
+                                          },
+                                          on_event);
+      s.sim_time_s = link_run.wall_s;
+      s.distance_m = NAN;
+      s.board_telemetry = link_run.board.telemetry;
+      s.board_probe_results = link_run.board.probe_results;
+      s.board_acks = link_run.board.acks;
+      const core::proto::DecoderCounters& rx = link_run.board.rx;
+      s.board_frame_errors = rx.truncated + rx.crc_errors + rx.oversized + rx.unknown_type + rx.bad_version;
+      s.board_seq_gaps = rx.seq_gaps;
+      s.board_seismic_triggers = link_run.board.triggers_seen;
+    } else {
+      s = simulation->run(opt, log.get());
+    }
     if (drawn) std::fprintf(stderr, "\n");
     const int stopped_by = StopSignals::signal();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     comp->refresh_report();
-    coverage = coverage_fraction(mask, *comp);
-
-    // Truth-side figures.
-    const sim::VehicleState& v = simulation.vehicle().state();
-    const double home_error = std::hypot(v.x_m - sc.start_x_m, v.y_m - sc.start_y_m);
+    double home_error = NAN;
+    if (!real) {
+      coverage = coverage_fraction(mask, *comp);
+      // Truth-side figures.
+      const sim::VehicleState& v = simulation->vehicle().state();
+      home_error = std::hypot(v.x_m - sc.start_x_m, v.y_m - sc.start_y_m);
+    }
     nlohmann::json j;
     const mission::State st = comp->state();
+    const bool link_failed = real && link_run.end != companion::PortRunEnd::kDurationLimit && link_run.end != companion::PortRunEnd::kStopped;
     j["status"] = st == mission::State::kDone ? "completed" : st == mission::State::kAbort ? "aborted"
                   : stopped_by                  ? "interrupted"
+                  : link_failed                 ? "link_failed"
                                                 : "time_limit";
     j["reason"] = !comp->executive().end_reason().empty() ? comp->executive().end_reason()
                   : stopped_by ? std::string(stopped_by == SIGINT ? "SIGINT" : "SIGTERM")
-                               : "simulated time limit reached in state " + std::string(mission::to_string(st));
+                  : link_failed ? link_run.message
+                  : std::string(real ? "time limit reached on the robot in state " : "simulated time limit reached in state ") +
+                        mission::to_string(st);
     j["scenario"] = sc.name;
-    j["controller"] = a->controller;
+    j["controller"] = real ? "port" : a->controller;
     j["seed"] = seed;
     j["calibration"] = calibration_note;
     j["sim_time_s"] = s.sim_time_s;
     j["wall_s"] = wall_s;
     j["coverage"] = num_or_null(coverage);
     j["explored_area_m2"] = comp->explored_area_m2();
-    j["collisions"] = s.collisions;
-    j["tipped_over"] = s.tipped_over;
-    j["max_tilt_deg"] = s.max_tilt_deg;
-    j["distance_m"] = s.distance_m;
-    j["home_error_m"] = home_error;
-    j["pose_error_final_m"] = pose_error_now;
-    j["pose_error_max_m"] = pose_error_max;
-    j["energy_wh"] = s.energy_wh;
-    j["final_soc"] = s.final_soc;
+    if (real) {
+      // A real robot: no truth, so nothing of it is reported; the energy is the companion's own measurement.
+      for (const char* k : {"collisions", "tipped_over", "max_tilt_deg", "distance_m", "home_error_m", "pose_error_final_m",
+                            "pose_error_max_m", "energy_wh", "final_soc"})
+        j[k] = nullptr;
+      j["port"] = a->port;
+      j["board_port"] = a->board_port.empty() ? nlohmann::json(nullptr) : nlohmann::json(a->board_port);
+      j["link"] = link_json(link_run, true);
+    } else {
+      j["collisions"] = s.collisions;
+      j["tipped_over"] = s.tipped_over;
+      j["max_tilt_deg"] = s.max_tilt_deg;
+      j["distance_m"] = s.distance_m;
+      j["home_error_m"] = home_error;
+      j["pose_error_final_m"] = pose_error_now;
+      j["pose_error_max_m"] = pose_error_max;
+      j["energy_wh"] = s.energy_wh;
+      j["final_soc"] = s.final_soc;
+    }
+    j["energy_used_measured_wh"] = num_or_null(comp->readings().energy_used_wh);
     nlohmann::json jh = nlohmann::json::array();
     std::vector<double> true_err;
     for (const mission::Hazard& h : comp->hazards()) {
@@ -551,7 +651,7 @@ void register_mission(CLI::App& app, int* exit_code) {
     j["gas_r0_ohm"] = {{"methane", num_or_null(comp->readings().methane_r0_ohm)}, {"co", num_or_null(comp->readings().co_r0_ohm)}};
     j["frame_errors"] = comp->navigation().link().health().frame_errors;
     j["board_frame_errors"] = s.board_frame_errors;
-    j["link_bytes_corrupted"] = s.link_bytes_corrupted;
+    j["link_bytes_corrupted"] = real ? nlohmann::json(nullptr) : nlohmann::json(s.link_bytes_corrupted);
     j["seismic_triggers"] = s.board_seismic_triggers;
     j["board"] = {{"telemetry", s.board_telemetry}, {"probe_results", s.board_probe_results}, {"acks", s.board_acks},
                   {"frame_errors", s.board_frame_errors}, {"seq_gaps", s.board_seq_gaps}};
@@ -572,7 +672,10 @@ void register_mission(CLI::App& app, int* exit_code) {
           std::snprintf(b[1], 32, "%.3f", h.y_m);
           std::snprintf(b[2], 32, "%.4g", h.peak);
           std::snprintf(b[3], 32, "%.3f", h.uncertainty_m);
-          std::snprintf(b[4], 32, "%.3f", true_err[i]);
+          if (std::isfinite(true_err[i]))
+            std::snprintf(b[4], 32, "%.3f", true_err[i]);
+          else
+            b[4][0] = 0;  // no true source of its kind (none at all on a real robot)
           hz.row_text({mission::to_string(h.kind), b[0], b[1], b[2], h.unit, b[3], b[4], h.note});
         }
         hz.close();
@@ -609,17 +712,26 @@ void register_mission(CLI::App& app, int* exit_code) {
         rep.title = "georover mission: " + sc.name;
         auto kv = [&](const std::string& k, const std::string& val) { rep.summary.emplace_back(k, val); };
         char buf[160];
-        kv("scenario", sc.name + " (" + sc.source + "), seed " + std::to_string(seed) + ", controller " + a->controller);
-        kv("status", j["status"].get<std::string>() + ": " + j["reason"].get<std::string>());
-        std::snprintf(buf, sizeof buf, "%.1f s simulated in %.2f s wall; %.1f m driven", s.sim_time_s, wall_s, s.distance_m);
-        kv("run", buf);
-        std::snprintf(buf, sizeof buf, "%.1f %% of the reachable free area (%.1f m2 explored)", 100 * coverage, comp->explored_area_m2());
-        kv("coverage", buf);
-        std::snprintf(buf, sizeof buf, "%d collisions, %s, max tilt %.1f deg", s.collisions, s.tipped_over ? "TIPPED OVER" : "upright",
-                      s.max_tilt_deg);
-        kv("safety", buf);
-        std::snprintf(buf, sizeof buf, "home error %.3f m; pose error max %.3f m, final %.3f m", home_error, pose_error_max, pose_error_now);
-        kv("localisation", buf);
+        if (real) {
+          kv("robot", "the real robot on " + a->port + (a->board_port.empty() ? std::string(", no sensor board port")
+                                                                              : ", sensor board on " + a->board_port));
+          kv("status", j["status"].get<std::string>() + ": " + j["reason"].get<std::string>());
+          std::snprintf(buf, sizeof buf, "%.1f s on the robot; %.1f m2 explored; link: %d losses, %d reconnects", s.sim_time_s,
+                        comp->explored_area_m2(), link_run.link_losses, link_run.reconnects);
+          kv("run", buf);
+        } else {
+          kv("scenario", sc.name + " (" + sc.source + "), seed " + std::to_string(seed) + ", controller " + a->controller);
+          kv("status", j["status"].get<std::string>() + ": " + j["reason"].get<std::string>());
+          std::snprintf(buf, sizeof buf, "%.1f s simulated in %.2f s wall; %.1f m driven", s.sim_time_s, wall_s, s.distance_m);
+          kv("run", buf);
+          std::snprintf(buf, sizeof buf, "%.1f %% of the reachable free area (%.1f m2 explored)", 100 * coverage, comp->explored_area_m2());
+          kv("coverage", buf);
+          std::snprintf(buf, sizeof buf, "%d collisions, %s, max tilt %.1f deg", s.collisions, s.tipped_over ? "TIPPED OVER" : "upright",
+                        s.max_tilt_deg);
+          kv("safety", buf);
+          std::snprintf(buf, sizeof buf, "home error %.3f m; pose error max %.3f m, final %.3f m", home_error, pose_error_max, pose_error_now);
+          kv("localisation", buf);
+        }
         const nav::OccupancyGrid& g = comp->navigation().grid();
         rep.map.grid = {g.geometry().origin_x_m, g.geometry().origin_y_m, g.geometry().resolution_m, g.geometry().width_cells,
                         g.geometry().height_cells};
@@ -652,10 +764,11 @@ void register_mission(CLI::App& app, int* exit_code) {
           rep.layers.push_back(std::move(mean));
           rep.layers.push_back(std::move(sd));
         }
-        rep.tracks = {est, truth};
+        rep.tracks = {est};
+        if (!real) rep.tracks.push_back(truth);
         // The simulator's obstacles, as a layer (1 where a cell lies within a cell of an obstacle): what the map
         // should show, drawn faintly; absent on a real robot.
-        if (sc.obstacles && !sc.obstacles->empty()) {
+        if (!real && sc.obstacles && !sc.obstacles->empty()) {
           telemetry::ReportLayer ob{"truth: obstacles", "-", {}, {}};
           const nav::GridGeometry& mg = comp->navigation().grid().geometry();
           ob.grid = {mg.origin_x_m, mg.origin_y_m, mg.resolution_m, mg.width_cells, mg.height_cells};
@@ -699,16 +812,32 @@ void register_mission(CLI::App& app, int* exit_code) {
     if (a->json) {
       std::cout << j.dump(2) << "\n";
     } else {
-      std::printf("mission %s (%s), seed %llu, controller %s\n", sc.name.c_str(), sc.source.c_str(),
-                  static_cast<unsigned long long>(seed), a->controller.c_str());
-      std::printf("  %s: %s\n", j["status"].get<std::string>().c_str(), j["reason"].get<std::string>().c_str());
-      std::printf("  %.1f s simulated in %.2f s wall; %.1f m driven; coverage %.1f %%; %d collisions; %s\n", s.sim_time_s, wall_s,
-                  s.distance_m, 100 * coverage, s.collisions, s.tipped_over ? "TIPPED OVER" : "upright");
-      std::printf("  home error %.3f m; pose error max %.3f m\n", home_error, pose_error_max);
+      if (real) {
+        std::printf("mission %s on the robot at %s%s%s\n", sc.name.c_str(), a->port.c_str(),
+                    a->board_port.empty() ? "" : ", sensor board at ", a->board_port.c_str());
+        std::printf("  %s: %s\n", j["status"].get<std::string>().c_str(), j["reason"].get<std::string>().c_str());
+        std::printf("  %.1f s on the robot; explored %.1f m2; link %s, %llu telemetry frames, %d losses, %d reconnects; "
+                    "sensor board %llu telemetry frames\n",
+                    s.sim_time_s, comp->explored_area_m2(), companion::to_string(link_run.end),
+                    static_cast<unsigned long long>(link_run.telemetry_frames), link_run.link_losses, link_run.reconnects,
+                    static_cast<unsigned long long>(link_run.board.telemetry));
+        std::printf("  no truth on a real robot: coverage, collisions, home and pose errors are not known\n");
+      } else {
+        std::printf("mission %s (%s), seed %llu, controller %s\n", sc.name.c_str(), sc.source.c_str(),
+                    static_cast<unsigned long long>(seed), a->controller.c_str());
+        std::printf("  %s: %s\n", j["status"].get<std::string>().c_str(), j["reason"].get<std::string>().c_str());
+        std::printf("  %.1f s simulated in %.2f s wall; %.1f m driven; coverage %.1f %%; %d collisions; %s\n", s.sim_time_s, wall_s,
+                    s.distance_m, 100 * coverage, s.collisions, s.tipped_over ? "TIPPED OVER" : "upright");
+        std::printf("  home error %.3f m; pose error max %.3f m\n", home_error, pose_error_max);
+      }
       for (size_t i = 0; i < comp->hazards().size(); ++i) {
         const mission::Hazard& h = comp->hazards()[i];
-        std::printf("  hazard %-11s at (%6.2f, %6.2f)  peak %9.4g %-12s  1 sigma %6.2f m  true error %6.2f m\n",
-                    mission::to_string(h.kind), h.x_m, h.y_m, h.peak, h.unit.c_str(), h.uncertainty_m, true_err[i]);
+        std::printf("  hazard %-11s at (%6.2f, %6.2f)  peak %9.4g %-12s  1 sigma %6.2f m", mission::to_string(h.kind), h.x_m,
+                    h.y_m, h.peak, h.unit.c_str(), h.uncertainty_m);
+        if (real)
+          std::printf("\n");
+        else
+          std::printf("  true error %6.2f m\n", true_err[i]);
       }
       for (const mission::SampleRecord& r : comp->samples())
         std::printf("  sample %-20s at (%6.2f, %6.2f)  %s\n", r.name.c_str(), r.x_m, r.y_m,

@@ -16,8 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/georover/cmd_navigate.h"
-#include "companion/port_runner.h"
-#include "companion/serial_port.h"
+#include "apps/georover/port_arg.h"
 #include "apps/georover/commands.h"
 #include "apps/georover/controller_arg.h"
 #include "apps/georover/options.h"
@@ -204,12 +203,10 @@ void register_navigate(CLI::App& app, int* exit_code) {
   add_number(*cmd, "--goal-timeout", &a->goal_timeout_s, NumericSpec{1, 86400, false, false, false, "s"},
              "Simulated time allowed per goal (s); a goal not reached by then is 'timeout'");
   cmd->add_flag("--json", a->json, "Print the result as JSON");
-  cmd->add_option("--port", a->port,
-                  "Drive a real robot on this serial port (e.g. /dev/ttyACM0, or the path `georover hil --pty` prints) at "
-                  "wall-clock pace instead of the simulator; the scenario describes the robot and its ground's bounds, and "
-                  "the truth-based figures are absent (null)");
-  add_integer(*cmd, "--baud", &a->baud, NumericSpec{9600, 2000000, false, false, true, "bit/s"},
-              "Serial bit rate with --port (default 115200, the firmware's)");
+  add_port_options(*cmd, &a->port, &a->baud,
+                   "Drive a real robot on this serial port (e.g. /dev/ttyACM0, or the path `georover hil --pty` prints) at "
+                   "wall-clock pace instead of the simulator; the scenario describes the robot and its ground's bounds, and "
+                   "the truth-based figures are absent (null)");
   cmd->callback([a, exit_code] {
     const char* who = "georover navigate";
     sim::Scenario sc;
@@ -240,13 +237,8 @@ void register_navigate(CLI::App& app, int* exit_code) {
     std::unique_ptr<companion::SerialPort> port;
     std::unique_ptr<sim::RobotController> ctl;
     if (real) {
-      try {
-        port = std::make_unique<companion::SerialPort>(a->port, uint32_t(a->baud));
-      } catch (const std::exception& e) {
-        std::cerr << who << ": --port: " << e.what() << "\n";
-        *exit_code = kExitBadInput;
-        return;
-      }
+      port = open_port_arg(a->port, a->baud, who, "--port", exit_code);
+      if (!port) return;
     } else {
       ctl = make_controller(sc, a->controller, a->firmware, who, exit_code);
       if (!ctl) return;
@@ -465,10 +457,7 @@ void register_navigate(CLI::App& app, int* exit_code) {
       for (const char* k : {"distance_m", "collisions", "tipped_over", "max_tilt_deg", "pose_error_final_m", "pose_error_max_m"})
         j[k] = nullptr;
       j["port"] = a->port;
-      j["link"] = {{"end", companion::to_string(link_run.end)}, {"message", link_run.message},
-                   {"bytes_rx", link_run.bytes_rx}, {"bytes_tx", link_run.bytes_tx},
-                   {"telemetry_frames", link_run.telemetry_frames}, {"link_losses", link_run.link_losses},
-                   {"reconnects", link_run.reconnects}};
+      j["link"] = link_json(link_run);
     } else {
       j["distance_m"] = s.distance_m;
       j["collisions"] = s.collisions;
@@ -531,7 +520,7 @@ void register_navigate(CLI::App& app, int* exit_code) {
       std::cout << j.dump(2) << "\n";
     } else {
       std::printf("scenario %s (%s), seed %llu, controller %s, calibration %s\n", sc.name.c_str(), sc.source.c_str(),
-                  static_cast<unsigned long long>(seed), a->controller.c_str(), calibration_note.c_str());
+                  static_cast<unsigned long long>(seed), real ? "port" : a->controller.c_str(), calibration_note.c_str());
       for (size_t i = 0; i < n_goals; ++i) {
         const nlohmann::json& g = jg[i];
         std::printf("  goal %zu (%.2f, %.2f)  %-11s  %6.1f s  error %.3f m  %s\n", i + 1, goals[i].x_m, goals[i].y_m,
