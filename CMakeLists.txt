@@ -83,6 +83,15 @@ add_custom_command(
 add_library(georover_telemetry STATIC ${GEOROVER_TELEMETRY_SOURCES} ${GEOROVER_WEB_ASSETS_CPP})
 target_link_libraries(georover_telemetry PUBLIC georover_core SQLite::SQLite3 nlohmann_json::nlohmann_json)
 
+# --- station: the ground station's live dashboard (HTTP + Server-Sent Events with Debian's cpp-httplib; its page
+# inlines the telemetry layer's embedded dygraphs and Leaflet). Host only; includes no sim/, hil/ or apps/.
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+file(GLOB GEOROVER_STATION_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/station/*.cpp)
+add_library(georover_station STATIC ${GEOROVER_STATION_SOURCES})
+target_link_libraries(georover_station PUBLIC georover_telemetry nlohmann_json::nlohmann_json PkgConfig::HTTPLIB Threads::Threads)
+
 # --- analysis: host-only studies (paper reproduction, gain tuning) ---------------------------
 file(GLOB GEOROVER_ANALYSIS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/analysis/*.cpp)
 add_library(georover_analysis STATIC ${GEOROVER_ANALYSIS_SOURCES})
@@ -145,7 +154,7 @@ file(GLOB GEOROVER_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/geor
 list(REMOVE_ITEM GEOROVER_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/georover/main.cpp)
 add_library(georover_cli STATIC ${GEOROVER_APP_SOURCES} ${GEOROVER_VERSION_CPP})
 add_dependencies(georover_cli georover_version_info)
-target_link_libraries(georover_cli PUBLIC georover_analysis georover_nav CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(georover_cli PUBLIC georover_analysis georover_nav georover_station CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET georover_hil)
   target_link_libraries(georover_cli PUBLIC georover_hil)
   target_compile_definitions(georover_cli PUBLIC GEOROVER_HAVE_HIL=1)

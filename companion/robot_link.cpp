@@ -153,6 +153,16 @@ core::proto::Message to_message(const RobotCommand& c) {
 
 // --- telemetry
 
+const char* mode_name(core::proto::Mode mode) {
+  switch (mode) {
+    case core::proto::Mode::kBoot: return "BOOT";
+    case core::proto::Mode::kManual: return "MANUAL";
+    case core::proto::Mode::kAuto: return "AUTO";
+    case core::proto::Mode::kHold: return "HOLD";
+  }
+  return "?";
+}
+
 RobotState to_state(const core::proto::Telemetry& t, const RobotConfig& c, uint8_t seq, double t_s) {
   RobotState s{};
   s.received_s = t_s;

@@ -128,6 +128,9 @@ struct RobotCommand {
 /// scan period that is neither 0 nor in 0.001 … 10 s.
 core::proto::Message to_message(const RobotCommand& command);
 
+/// "BOOT", "MANUAL", "AUTO", "HOLD" ("?" for any other value).
+const char* mode_name(core::proto::Mode mode);
+
 /// The robot's Telemetry in SI units (received_s = t_s).
 RobotState to_state(const core::proto::Telemetry& telemetry, const RobotConfig& config, uint8_t seq, double t_s);
 

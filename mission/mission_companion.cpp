@@ -724,10 +724,24 @@ void MissionCompanion::advance(double t_s) {
     }
     return;
   }
+  if (operator_hold_) return;  // the operator has the robot: the executive waits
   if (t_s - last_decision_s_ >= p_.decision_period_s - 1e-9) {
     last_decision_s_ = t_s;
     decide(t_s);
   }
+}
+
+void MissionCompanion::set_operator_hold(bool held, double t_s, const std::string& reason) {
+  if (held == operator_hold_) return;
+  operator_hold_ = held;
+  if (held) {
+    nav_paused_before_hold_ = nav_->paused();
+    nav_->set_paused(true);
+  } else {
+    nav_->set_paused(nav_paused_before_hold_);
+    last_decision_s_ = t_s;  // the next decision a period from now, on fresh readings
+  }
+  log_action(t_s, "operator: " + reason);
 }
 
 void MissionCompanion::decide(double t_s) {

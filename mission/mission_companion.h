@@ -147,6 +147,11 @@ class MissionCompanion : public companion::Companion {
 
   /// DONE or ABORT.
   bool finished() const;
+  /// The operator took the robot (a ground station's e-stop or MANUAL, companion::OperatorGate): while held,
+  /// the executive does not step and the navigation is paused (it keeps mapping and localising); released,
+  /// both go on from where the rover then is. Each change is logged as a decision with the reason.
+  void set_operator_hold(bool held, double t_s, const std::string& reason);
+  bool operator_hold() const { return operator_hold_; }
   State state() const { return exec_.state(); }
   const Executive& executive() const { return exec_; }
   const nav::NavigateCompanion& navigation() const { return *nav_; }
@@ -217,6 +222,7 @@ class MissionCompanion : public companion::Companion {
   std::size_t decisions_taken_ = 0, exec_decisions_seen_ = 0;
 
   double now_s_ = 0;
+  bool operator_hold_ = false, nav_paused_before_hold_ = false;
   bool started_ = false;
   double t0_s_ = 0;
   bool mission_started_ = false;

@@ -24,6 +24,7 @@ georover_layer_tests(survey georover_survey)
 georover_layer_tests(mission georover_mission)
 georover_layer_tests(sim georover_sim)
 georover_layer_tests(telemetry georover_telemetry)
+georover_layer_tests(station georover_station)
 georover_layer_tests(analysis georover_analysis)
 georover_layer_tests(nav_est georover_nav georover_sim)
 georover_layer_tests(survey_sim georover_survey georover_sim)
@@ -76,3 +77,9 @@ if(DEFINED GEOROVER_SENSOR_BOARD_ELF)
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-sensor-board-size ${GEOROVER_SENSOR_BOARD_ELF})
   set_tests_properties(sensor_board_firmware_fits_nano PROPERTIES LABELS "avr;firmware")
 endif()
+
+# The live dashboard in a real browser: headless chromium through chromedriver and selenium (issue 12 §2).
+# Wall-clock paced (`mission --real-time`): about 40 s. Debian's own python3 (python3-selenium is installed for it).
+add_test(NAME browser_dashboard COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/dashboard_test.py $<TARGET_FILE:georover>
+         ${CMAKE_CURRENT_BINARY_DIR}/dashboard.png)
+set_tests_properties(browser_dashboard PROPERTIES LABELS browser TIMEOUT 180)

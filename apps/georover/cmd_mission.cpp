@@ -18,6 +18,7 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "apps/georover/cmd_navigate.h"
@@ -27,6 +28,7 @@
 #include "apps/georover/scenario_arg.h"
 #include "apps/georover/sim_log.h"
 #include "apps/georover/stop_signals.h"
+#include "apps/georover/dashboard_feed.h"
 #include "apps/georover/port_arg.h"
 #include "nav/calibration.h"
 #include "nav/map_server.h"
@@ -57,6 +59,8 @@ struct MissionArgs {
   std::string port;        // a real robot's serial port; empty: the simulator
   std::string board_port;  // the sensor board's serial port (with --port)
   int baud = 115200;
+  std::string serve;       // [ADDR:]PORT of the live dashboard; empty: none
+  bool real_time = false;  // pace the simulation at wall-clock speed
 };
 
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -269,6 +273,11 @@ void register_mission(CLI::App& app, int* exit_code) {
                   "With --port: the sensor board's serial port (gas, O2/H2S, Geiger, seismic, probe, battery; "
                   "core/board_protocol.h), e.g. /dev/ttyUSB0 or the second path `georover hil --pty` prints; its bit rate "
                   "is the scenario's [sensor_board] baud");
+  cmd->add_option("--serve", a->serve,
+                  "Serve the live dashboard on [ADDR:]PORT (default address 127.0.0.1; PORT 0 = any free port; the URL is "
+                  "printed): map, track, hazards, state, sensors, decisions, link, and the operator's E-STOP, MANUAL "
+                  "joystick and AUTONOMY buttons. On any address but a loopback one, commands need the printed token");
+  cmd->add_flag("--real-time", a->real_time, "Pace the simulation at wall-clock speed (to watch it on the dashboard)");
   cmd->callback([a, exit_code] {
     const char* who = "georover mission";
     sim::Scenario sc;
@@ -332,8 +341,14 @@ void register_mission(CLI::App& app, int* exit_code) {
       return;
     }
     const uint64_t seed = a->seed.value_or(sc.seed);
+    // The live dashboard: the operator's gate stands between the mission and the robot.
+    ServedRun served;
+    if (!serve_run(a->serve, who, "mission " + sc.name, *comp, comp->navigation(), comp.get(), sim::robot_config(sc), real, {}, exit_code, &served))
+      return;
+    companion::Companion* driven = served.driven;
+    DashboardFeed* feed = served.feed.get();
     std::unique_ptr<sim::Simulation> simulation;
-    if (!real) simulation = std::make_unique<sim::Simulation>(sc, seed, ctl.get(), comp.get());
+    if (!real) simulation = std::make_unique<sim::Simulation>(sc, seed, ctl.get(), driven);
     // Truth, outside the companion layer (none on a real robot).
     const std::vector<uint8_t> mask = real ? std::vector<uint8_t>() : reachable_free_mask(sc, mp);
     const std::vector<TrueSource> sources = real ? std::vector<TrueSource>() : true_sources(sc);
@@ -439,6 +454,7 @@ void register_mission(CLI::App& app, int* exit_code) {
     std::string io_error;
     // One tick at t_s; (truth_x, truth_y) the simulator's position (NaN on a real robot).
     auto tick = [&](double truth_x, double truth_y) {
+      if (feed) feed->tick(t_s);
       const nav::Pose2d e = comp->navigation().pose();
       if (!real) {
         pose_error_now = std::hypot(e.x_m - truth_x, e.y_m - truth_y);
@@ -510,6 +526,10 @@ void register_mission(CLI::App& app, int* exit_code) {
     };
     opt.on_step = [&] {
       t_s += sc.step_s;
+      if (a->real_time) {  // simulated time never runs ahead of the wall clock
+        const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
+        if (std::chrono::steady_clock::now() < due) std::this_thread::sleep_until(due);
+      }
       const sim::VehicleState& v = simulation->vehicle().state();
       tick(v.x_m, v.y_m);
     };
@@ -533,7 +553,7 @@ void register_mission(CLI::App& app, int* exit_code) {
         if (!a->json) std::fprintf(stderr, "%s  %s: %s\n", drawn ? "\n" : "", kind, detail.c_str());
         drawn = false;
       };
-      link_run = companion::run_over_port(*comp, *port, board_port.get(), pp,
+      link_run = companion::run_over_port(*driven, *port, board_port.get(), pp,
                                           [&](double t) {
                                             t_s = t;
                                             tick(NAN, NAN);
@@ -556,6 +576,7 @@ void register_mission(CLI::App& app, int* exit_code) {
     const int stopped_by = StopSignals::signal();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     comp->refresh_report();
+    if (feed) feed->publish(s.sim_time_s);
     double home_error = NAN;
     if (!real) {
       coverage = coverage_fraction(mask, *comp);
@@ -656,6 +677,7 @@ void register_mission(CLI::App& app, int* exit_code) {
     j["board"] = {{"telemetry", s.board_telemetry}, {"probe_results", s.board_probe_results}, {"acks", s.board_acks},
                   {"frame_errors", s.board_frame_errors}, {"seq_gaps", s.board_seq_gaps}};
     j["interrupted"] = stopped_by == SIGINT ? nlohmann::json("SIGINT") : stopped_by == SIGTERM ? nlohmann::json("SIGTERM") : nlohmann::json(nullptr);
+    if (served.dash) j["dashboard"] = served.summary();
 
     if (log) {
       try {

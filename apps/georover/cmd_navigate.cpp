@@ -13,13 +13,15 @@
 #include <memory>
 #include <optional>
 #include <sstream>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "apps/georover/cmd_navigate.h"
-#include "apps/georover/port_arg.h"
 #include "apps/georover/commands.h"
 #include "apps/georover/controller_arg.h"
+#include "apps/georover/dashboard_feed.h"
 #include "apps/georover/options.h"
+#include "apps/georover/port_arg.h"
 #include "apps/georover/scenario_arg.h"
 #include "apps/georover/sim_log.h"
 #include "apps/georover/stop_signals.h"
@@ -48,6 +50,8 @@ struct NavigateArgs {
   bool json = false;
   bool no_log = false;
   std::string port;  // a real robot's serial port; empty: the simulator
+  std::string serve;       // [ADDR:]PORT of the live dashboard; empty: none
+  bool real_time = false;  // pace the simulation at wall-clock speed
   int baud = 115200;
 };
 
@@ -207,6 +211,11 @@ void register_navigate(CLI::App& app, int* exit_code) {
                    "Drive a real robot on this serial port (e.g. /dev/ttyACM0, or the path `georover hil --pty` prints) at "
                    "wall-clock pace instead of the simulator; the scenario describes the robot and its ground's bounds, and "
                    "the truth-based figures are absent (null)");
+  cmd->add_option("--serve", a->serve,
+                  "Serve the live dashboard on [ADDR:]PORT (default address 127.0.0.1; PORT 0 = any free port; the URL is "
+                  "printed), with the operator's E-STOP, MANUAL joystick and AUTONOMY; on any address but a loopback one, "
+                  "commands need the printed token");
+  cmd->add_flag("--real-time", a->real_time, "Pace the simulation at wall-clock speed (to watch it on the dashboard)");
   cmd->callback([a, exit_code] {
     const char* who = "georover navigate";
     sim::Scenario sc;
@@ -253,8 +262,14 @@ void register_navigate(CLI::App& app, int* exit_code) {
       return;
     }
     const uint64_t seed = a->seed.value_or(sc.seed);
+    // The live dashboard: the operator's gate stands between the navigation and the robot.
+    ServedRun served;
+    if (!serve_run(a->serve, who, "navigate " + sc.name, *comp, *comp, nullptr, sim::robot_config(sc), real, goals, exit_code, &served))
+      return;
+    companion::Companion* driven = served.driven;
+    DashboardFeed* feed = served.feed.get();
     std::unique_ptr<sim::Simulation> simulation;
-    if (!real) simulation = std::make_unique<sim::Simulation>(sc, seed, ctl.get(), comp.get());
+    if (!real) simulation = std::make_unique<sim::Simulation>(sc, seed, ctl.get(), driven);
 
     // Output folder and logs.
     namespace fs = std::filesystem;
@@ -325,6 +340,7 @@ void register_navigate(CLI::App& app, int* exit_code) {
     std::string io_error;
     // One tick of progress and logging at time t_s; truth = the simulator's pose (NaN on a real robot).
     auto tick = [&](double truth_x, double truth_y, double truth_yaw) {
+      if (feed) feed->tick(t_s);
       const nav::Pose2d e = comp->pose();
       if (tty && std::chrono::steady_clock::now() >= next_draw) {
         next_draw = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
@@ -377,6 +393,10 @@ void register_navigate(CLI::App& app, int* exit_code) {
     };
     opt.on_step = [&] {
       t_s += sc.step_s;
+      if (a->real_time) {  // simulated time never runs ahead of the wall clock
+        const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
+        if (std::chrono::steady_clock::now() < due) std::this_thread::sleep_until(due);
+      }
       const sim::VehicleState& v = simulation->vehicle().state();
       const nav::Pose2d e = comp->pose();
       pose_error_now = std::hypot(e.x_m - v.x_m, e.y_m - v.y_m);
@@ -408,7 +428,7 @@ void register_navigate(CLI::App& app, int* exit_code) {
         if (!a->json) std::fprintf(stderr, "%s  %s: %s\n", drawn ? "\n" : "", kind, detail.c_str());
         drawn = false;
       };
-      link_run = companion::run_over_port(*comp, *port, pp,
+      link_run = companion::run_over_port(*driven, *port, pp,
                                           [&](double t) {
                                             t_s = t;
                                             tick(NAN, NAN, NAN);
@@ -421,6 +441,7 @@ void register_navigate(CLI::App& app, int* exit_code) {
       s = simulation->run(opt, log.get());
     }
     if (drawn) std::fprintf(stderr, "\n");
+    if (feed) feed->publish(s.sim_time_s);
     const int stopped_by = StopSignals::signal();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
@@ -479,6 +500,7 @@ void register_navigate(CLI::App& app, int* exit_code) {
     j["gyro_bias_estimated_radps"] = comp->gyro_bias_radps();
     j["point_period_s"] = comp->point_period_s();
     j["frame_errors"] = comp->link().health().frame_errors;
+    if (served.dash) j["dashboard"] = served.summary();
     j["interrupted"] = stopped_by == SIGINT ? nlohmann::json("SIGINT") : stopped_by == SIGTERM ? nlohmann::json("SIGTERM") : nlohmann::json(nullptr);
     if (log) {
       try {

@@ -56,16 +56,6 @@ class RawTerminal {
   bool active_ = false;
 };
 
-const char* mode_name(core::proto::Mode m) {
-  switch (m) {
-    case core::proto::Mode::kBoot: return "BOOT";
-    case core::proto::Mode::kManual: return "MANUAL";
-    case core::proto::Mode::kAuto: return "AUTO";
-    case core::proto::Mode::kHold: return "HOLD";
-  }
-  return "?";
-}
-
 }  // namespace
 
 void register_teleop(CLI::App& app, int* exit_code) {
@@ -160,7 +150,7 @@ void register_teleop(CLI::App& app, int* exit_code) {
         std::fprintf(stderr,
                      "\r  %-6s %s| cmd %+5.2f m/s %+5.2f rad/s | robot %+5.2f m/s %+5.2f rad/s | wheels %+5.1f %+5.1f rad/s | "
                      "tilt %4.1f deg | faults 0x%04x | %llu frames, %llu errors   ",
-                     mode_name(s.mode), comp->estopped() ? "E-STOP " : "", comp->speed_mps(), comp->yaw_rate_radps(),
+                     companion::mode_name(s.mode), comp->estopped() ? "E-STOP " : "", comp->speed_mps(), comp->yaw_rate_radps(),
                      s.body_speed_mps, s.body_yaw_rate_radps, s.wheel_speed_radps[0], s.wheel_speed_radps[1],
                      std::isfinite(s.tilt_rad) ? s.tilt_rad * 180.0 / 3.14159265358979 : 0.0, unsigned(s.faults_latched),
                      static_cast<unsigned long long>(comp->link().health().telemetry_frames),
@@ -189,7 +179,7 @@ void register_teleop(CLI::App& app, int* exit_code) {
     j["link_losses"] = r.link_losses;
     j["reconnects"] = r.reconnects;
     j["max_measured_speed_mps"] = comp->max_measured_speed_mps();
-    j["final_mode"] = comp->link().has_state() ? nlohmann::json(mode_name(comp->link().state().mode)) : nlohmann::json(nullptr);
+    j["final_mode"] = comp->link().has_state() ? nlohmann::json(companion::mode_name(comp->link().state().mode)) : nlohmann::json(nullptr);
     nlohmann::json je = nlohmann::json::array();
     for (const auto& e : comp->estops())
       je.push_back({{"key_s", e.key_s},

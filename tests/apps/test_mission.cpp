@@ -77,7 +77,11 @@ TEST(MissionCli, RejectsBadInput) {
                         Case{"--duration inf", "--duration"}, Case{"--seed -1", "--seed"},
                         Case{"--gas-r0 20000", "--gas-r0"}, Case{"--gas-r0 nan,20000", "--gas-r0"},
                         Case{"--gas-r0 20000,0", "--gas-r0"}, Case{"--controller sim", "--controller"},
-                        Case{"no_such_scenario", "no_such_scenario"}, Case{"--firmware x.elf", "--firmware"}}) {
+                        Case{"no_such_scenario", "no_such_scenario"}, Case{"--firmware x.elf", "--firmware"},
+                        Case{"--serve abc", "--serve: port"}, Case{"--serve 70000", "--serve: port"},
+                        Case{"--serve :8080", "--serve: must be [ADDR:]PORT"},
+                        Case{"--serve 192.0.2.1:8080", "--serve: cannot bind 192.0.2.1:8080"},
+                        Case{"--board-port /dev/null", "--board-port: needs --port"}}) {
     const georover_test::CliRunSplit r = georover_test::run_split(std::string("mission ") + c.args + " --no-log");
     EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
     EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
