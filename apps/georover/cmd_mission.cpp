@@ -29,6 +29,7 @@
 #include "apps/georover/sim_log.h"
 #include "apps/georover/stop_signals.h"
 #include "apps/georover/dashboard_feed.h"
+#include "apps/georover/mission_log_report.h"
 #include "apps/georover/port_arg.h"
 #include "nav/calibration.h"
 #include "nav/map_server.h"
@@ -452,6 +453,11 @@ void register_mission(CLI::App& app, int* exit_code) {
     sim::RunOptions opt;
     opt.duration_s = bound_s;
     std::string io_error;
+    // The report's series (the same columns `georover replay` reads back from mission_readings).
+    std::vector<std::pair<const ReportSeriesSpec*, size_t>> kSeries;
+    for (const ReportSeriesSpec& sp : mission_report_series())
+      for (size_t c = 0; c < reading_cols.size(); ++c)
+        if (reading_cols[c] == sp.column) kSeries.emplace_back(&sp, c);
     // One tick at t_s; (truth_x, truth_y) the simulator's position (NaN on a real robot).
     auto tick = [&](double truth_x, double truth_y) {
       if (feed) feed->tick(t_s);
@@ -488,23 +494,10 @@ void register_mission(CLI::App& app, int* exit_code) {
                               r.energy_used_wh, r.accel_rms_mps2, c.v_mps, c.omega_radps, coverage};
       est.x_m.push_back(e.x_m), est.y_m.push_back(e.y_m);
       if (!real) truth.x_m.push_back(truth_x), truth.y_m.push_back(truth_y);
-      struct S {
-        const char *chart, *name;
-        int col;
-      };
-      static const S kSeries[] = {{"gas", "methane raw (ppm)", 8},     {"gas", "methane compensated (ppm)", 9},
-                                  {"co", "CO raw (ppm)", 10},          {"co", "CO compensated (ppm)", 11},
-                                  {"h2s", "H2S (ppm)", 12},            {"oxygen", "O2 (% vol)", 13},
-                                  {"dose", "dose rate (uSv/h)", 14},   {"temperature", "temperature (C)", 15},
-                                  {"attitude", "tilt (rad)", 16},      {"attitude", "tip-over margin (rad)", 17},
-                                  {"battery", "voltage (V)", 18},      {"battery_current", "current (A)", 19},
-                                  {"battery_soc", "state of charge (-)", 20}, {"vibration", "accel RMS (m/s2)", 22},
-                                  {"motion", "command v (m/s)", 23},   {"motion", "command omega (rad/s)", 24},
-                                  {"localisation", "pose error (m)", 6}, {"coverage", "coverage (-)", 25}};
-      for (const S& s : kSeries) {
-        telemetry::ReportSeries& rs = series_of(s.chart, s.name);
+      for (const auto& [sp, col] : kSeries) {
+        telemetry::ReportSeries& rs = series_of(sp->chart, sp->name);
         rs.t_s.push_back(t_s);
-        rs.values.push_back(row[s.col]);
+        rs.values.push_back(row[col]);
       }
       if (!log || !io_error.empty()) return;
       try {
@@ -597,6 +590,7 @@ void register_mission(CLI::App& app, int* exit_code) {
                   : std::string(real ? "time limit reached on the robot in state " : "simulated time limit reached in state ") +
                         mission::to_string(st);
     j["scenario"] = sc.name;
+    j["source"] = sc.source;
     j["controller"] = real ? "port" : a->controller;
     j["seed"] = seed;
     j["calibration"] = calibration_note;
@@ -732,28 +726,7 @@ void register_mission(CLI::App& app, int* exit_code) {
         // report.html.
         telemetry::MissionReport rep;
         rep.title = "georover mission: " + sc.name;
-        auto kv = [&](const std::string& k, const std::string& val) { rep.summary.emplace_back(k, val); };
-        char buf[160];
-        if (real) {
-          kv("robot", "the real robot on " + a->port + (a->board_port.empty() ? std::string(", no sensor board port")
-                                                                              : ", sensor board on " + a->board_port));
-          kv("status", j["status"].get<std::string>() + ": " + j["reason"].get<std::string>());
-          std::snprintf(buf, sizeof buf, "%.1f s on the robot; %.1f m2 explored; link: %d losses, %d reconnects", s.sim_time_s,
-                        comp->explored_area_m2(), link_run.link_losses, link_run.reconnects);
-          kv("run", buf);
-        } else {
-          kv("scenario", sc.name + " (" + sc.source + "), seed " + std::to_string(seed) + ", controller " + a->controller);
-          kv("status", j["status"].get<std::string>() + ": " + j["reason"].get<std::string>());
-          std::snprintf(buf, sizeof buf, "%.1f s simulated in %.2f s wall; %.1f m driven", s.sim_time_s, wall_s, s.distance_m);
-          kv("run", buf);
-          std::snprintf(buf, sizeof buf, "%.1f %% of the reachable free area (%.1f m2 explored)", 100 * coverage, comp->explored_area_m2());
-          kv("coverage", buf);
-          std::snprintf(buf, sizeof buf, "%d collisions, %s, max tilt %.1f deg", s.collisions, s.tipped_over ? "TIPPED OVER" : "upright",
-                        s.max_tilt_deg);
-          kv("safety", buf);
-          std::snprintf(buf, sizeof buf, "home error %.3f m; pose error max %.3f m, final %.3f m", home_error, pose_error_max, pose_error_now);
-          kv("localisation", buf);
-        }
+        rep.summary = mission_summary_rows(j);
         const nav::OccupancyGrid& g = comp->navigation().grid();
         rep.map.grid = {g.geometry().origin_x_m, g.geometry().origin_y_m, g.geometry().resolution_m, g.geometry().width_cells,
                         g.geometry().height_cells};
@@ -820,6 +793,7 @@ void register_mission(CLI::App& app, int* exit_code) {
         }
         for (const mission::DecisionRecord& d : comp->decisions()) rep.decisions.push_back({d.t_s, d.from, d.to, d.reason});
         rep.series = std::move(series);
+        log_report_extras(log->db(), rep);  // what `georover replay` needs besides the tables above
         telemetry::write_mission_report(rep, (fs::path(dir) / "report.html").string());
         log->finish(j.dump());
       } catch (const std::exception& x) {
