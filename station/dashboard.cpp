@@ -22,11 +22,14 @@ const char* to_string(OperatorCommand::Kind k) {
     case OperatorCommand::Kind::kResume: return "resume";
     case OperatorCommand::Kind::kManual: return "manual";
     case OperatorCommand::Kind::kTwist: return "twist";
+    case OperatorCommand::Kind::kSeek: return "seek";
+    case OperatorCommand::Kind::kPlay: return "play";
+    case OperatorCommand::Kind::kPause: return "pause";
   }
   return "?";
 }
 
-std::optional<OperatorCommand> parse_command(const std::string& body, std::string* why) {
+std::optional<OperatorCommand> parse_command(const std::string& body, std::string* why, bool replay) {
   const auto fail = [&](const std::string& w) -> std::optional<OperatorCommand> {
     if (why) *why = w;
     return std::nullopt;
@@ -38,23 +41,40 @@ std::optional<OperatorCommand> parse_command(const std::string& body, std::strin
     return fail("the body is not JSON");
   }
   if (!j.is_object()) return fail("the body must be a JSON object");
-  if (!j.contains("command") || !j["command"].is_string()) return fail("command: must be one of estop, resume, manual, twist");
+  const char* const kinds = replay ? "seek, play, pause (this is a replay)" : "estop, resume, manual, twist";
+  if (!j.contains("command") || !j["command"].is_string()) return fail(std::string("command: must be one of ") + kinds);
   const std::string c = j["command"].get<std::string>();
   OperatorCommand out;
+  const auto range = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%g", v);
+    return std::string(b);
+  };
   const auto number = [&](const char* key, double lo, double hi, double* v) -> bool {
     if (!j.contains(key) || !j[key].is_number()) {
-      if (why) *why = std::string(key) + ": must be a number in [" + std::to_string(int(lo)) + ", " + std::to_string(int(hi)) + "]";
+      if (why) *why = std::string(key) + ": must be a number in [" + range(lo) + ", " + range(hi) + "]";
       return false;
     }
     *v = j[key].get<double>();
     if (!std::isfinite(*v) || *v < lo || *v > hi) {
-      if (why) *why = std::string(key) + ": must be a number in [" + std::to_string(int(lo)) + ", " + std::to_string(int(hi)) + "]";
+      if (why) *why = std::string(key) + ": must be a number in [" + range(lo) + ", " + range(hi) + "]";
       return false;
     }
     return true;
   };
   size_t expected_keys = 1;
-  if (c == "estop") {
+  const bool replay_command = c == "seek" || c == "play" || c == "pause";
+  if (replay_command != replay && (replay_command || c == "estop" || c == "resume" || c == "manual" || c == "twist"))
+    return fail("command: must be one of " + std::string(kinds) + " (got '" + c + "')");
+  if (c == "seek") {
+    out.kind = OperatorCommand::Kind::kSeek;
+    if (!number("t_s", 0, 1e7, &out.t_s)) return std::nullopt;
+    expected_keys = 2;
+  } else if (c == "play") {
+    out.kind = OperatorCommand::Kind::kPlay;
+  } else if (c == "pause") {
+    out.kind = OperatorCommand::Kind::kPause;
+  } else if (c == "estop") {
     out.kind = OperatorCommand::Kind::kEStop;
   } else if (c == "resume") {
     out.kind = OperatorCommand::Kind::kResume;
@@ -65,13 +85,13 @@ std::optional<OperatorCommand> parse_command(const std::string& body, std::strin
     if (!number("speed_mps", -2, 2, &out.speed_mps) || !number("yaw_rate_radps", -5, 5, &out.yaw_rate_radps)) return std::nullopt;
     expected_keys = 3;
   } else {
-    return fail("command: must be one of estop, resume, manual, twist (got '" + c.substr(0, 32) + "')");
+    return fail("command: must be one of " + std::string(kinds) + " (got '" + c.substr(0, 32) + "')");
   }
   if (j.size() != expected_keys) {
     for (auto it = j.begin(); it != j.end(); ++it)
-      if (it.key() != "command" && it.key() != "speed_mps" && it.key() != "yaw_rate_radps")
+      if (it.key() != "command" && it.key() != "speed_mps" && it.key() != "yaw_rate_radps" && it.key() != "t_s")
         return fail("unknown key '" + it.key().substr(0, 32) + "'");
-    return fail(c + ": takes " + (expected_keys == 1 ? "no other key" : "speed_mps and yaw_rate_radps only"));
+    return fail(c + ": takes " + (expected_keys == 1 ? "no other key" : c == "seek" ? "t_s only" : "speed_mps and yaw_rate_radps only"));
   }
   return out;
 }
@@ -136,7 +156,8 @@ struct Dashboard::Impl {
   bool stopping = false;
 };
 
-Dashboard::Dashboard(const ServeAddress& where, const std::string& title) : impl_(std::make_unique<Impl>()), where_(where) {
+Dashboard::Dashboard(const ServeAddress& where, const std::string& title, bool replay)
+    : impl_(std::make_unique<Impl>()), where_(where) {
   if (!loopback(where_.address)) token_ = random_token();
   Impl* im = impl_.get();
   using telemetry::web_assets::join;
@@ -193,7 +214,7 @@ Dashboard::Dashboard(const ServeAddress& where, const std::string& title) : impl
     });
   });
   const std::string token = token_;
-  s.Post("/api/command", [im, token](const httplib::Request& req, httplib::Response& res) {
+  s.Post("/api/command", [im, token, replay](const httplib::Request& req, httplib::Response& res) {
     if (!token.empty() && req.get_header_value("X-Georover-Token") != token) {
       {
         std::lock_guard<std::mutex> lk(im->m);
@@ -204,7 +225,7 @@ Dashboard::Dashboard(const ServeAddress& where, const std::string& title) : impl
       return;
     }
     std::string why;
-    const std::optional<OperatorCommand> c = parse_command(req.body, &why);
+    const std::optional<OperatorCommand> c = parse_command(req.body, &why, replay);
     std::lock_guard<std::mutex> lk(im->m);
     if (!c) {
       ++im->counters.rejected;

@@ -26,16 +26,18 @@ namespace station {
 
 /// An operator's command from the page.
 struct OperatorCommand {
-  enum class Kind : uint8_t { kEStop, kResume, kManual, kTwist };
+  enum class Kind : uint8_t { kEStop, kResume, kManual, kTwist, kSeek, kPlay, kPause };
   Kind kind = Kind::kEStop;
   double speed_mps = 0, yaw_rate_radps = 0;  ///< kTwist
+  double t_s = 0;                            ///< kSeek: the replay's time (s)
 };
 const char* to_string(OperatorCommand::Kind k);
 
 /// Parses a command body: a JSON object {"command": "estop" | "resume" | "manual" | "twist"} and, for twist,
-/// "speed_mps" in [-2, 2] and "yaw_rate_radps" in [-5, 5] (finite numbers). Any other key, type or value is
-/// refused: nullopt, and *why names the field and what it must be.
-std::optional<OperatorCommand> parse_command(const std::string& body, std::string* why);
+/// "speed_mps" in [-2, 2] and "yaw_rate_radps" in [-5, 5] (finite numbers) — or, for a replay, {"command":
+/// "seek" | "play" | "pause"} and, for seek, "t_s" in [0, 1e7]. Any other key, type or value, or a command of
+/// the other kind of run, is refused: nullopt, and *why names the field and what it must be.
+std::optional<OperatorCommand> parse_command(const std::string& body, std::string* why, bool replay = false);
 
 /// "[ADDR:]PORT" → address and port (address "127.0.0.1" when absent; port 0 = any free one). nullopt and
 /// *why when malformed or out of range.
@@ -49,7 +51,8 @@ class Dashboard {
  public:
   /// Binds and starts serving. A token is generated (from /dev/urandom) when the address is not a loopback
   /// one. Throws std::runtime_error when the address cannot be bound.
-  Dashboard(const ServeAddress& where, const std::string& title);
+  /// replay: the page drives a replay (seek, play, pause) instead of a robot.
+  Dashboard(const ServeAddress& where, const std::string& title, bool replay = false);
   ~Dashboard();
   Dashboard(const Dashboard&) = delete;
   Dashboard& operator=(const Dashboard&) = delete;

@@ -67,6 +67,7 @@ const char* kScript = R"js(
       if (!fitted) { map.fitBounds(b); fitted = true; }
     }
     if (m.track) trail.setLatLngs(m.track.map(function (p) { return [p[1], p[0]]; }));
+    if (m.grid === null && grid) { map.removeLayer(grid); grid = null; }
     zones.clearLayers();
     (m.keep_out || []).forEach(function (z) { L.polygon(z.map(function (p) { return [p[1], p[0]]; }), { color: '#c00', weight: 2, fillOpacity: 0.25 }).addTo(zones); });
     hazards.clearLayers();
@@ -116,8 +117,16 @@ const char* kScript = R"js(
     text('updates', G.updates);
     text('sim-time', fmt(s.t_s, 1) + ' s' + (s.real ? ' on the robot' : ' simulated'));
     text('state', s.state || '–');
-    var rm = $('robot-mode'); rm.textContent = s.robot ? s.robot.mode : 'no telemetry'; rm.className = 'pill ' + (s.robot ? s.robot.mode : '');
-    var om = $('operator-mode'); om.textContent = s.operator.mode; om.className = 'pill ' + s.operator.mode;
+    var rm = $('robot-mode'); rm.textContent = s.robot ? s.robot.mode : (s.replay ? 'replay' : 'no telemetry'); rm.className = 'pill ' + (s.robot ? s.robot.mode : '');
+    if (s.replay) {
+      $('replay-box').hidden = false; $('operator-box').hidden = true;
+      var sl = $('replay-slider');
+      sl.min = s.replay.t0_s; sl.max = s.replay.t1_s;
+      if (!sliding) sl.value = s.t_s;
+      text('replay-time', fmt(s.t_s, 1) + ' / ' + fmt(s.replay.t1_s, 1) + ' s at ' + s.replay.speed + 'x');
+      text('play', s.replay.playing ? 'pause' : 'play');
+    }
+    var om = $('operator-mode'); om.textContent = s.operator ? s.operator.mode : '–'; om.className = 'pill ' + (s.operator ? s.operator.mode : '');
     text('link', s.link ? ('link ' + s.link.telemetry_frames + ' frames, ' + s.link.frame_errors + ' errors, age ' + fmt(s.link.age_s, 2) + ' s') : '');
     text('faults', s.robot && s.robot.faults.length ? 'faults: ' + s.robot.faults.join(', ') : '');
     text('explored', fmt(s.explored_m2, 1) + ' m2 explored');
@@ -159,6 +168,10 @@ const char* kScript = R"js(
       .then(function (r) { return r.json().then(function (j) { text('cmd-status', r.ok ? cmd.command + ' sent' : (r.status + ': ' + j.error)); return r.ok; }); })
       .catch(function () { text('cmd-status', cmd.command + ': not sent (no connection)'); return false; });
   }
+  var sliding = false, slider = $('replay-slider');
+  slider.addEventListener('input', function () { sliding = true; text('replay-time', fmt(Number(slider.value), 1) + ' s'); });
+  slider.addEventListener('change', function () { sliding = false; post({ command: 'seek', t_s: Number(slider.value) }); });
+  $('play').onclick = function () { post({ command: G.last && G.last.replay && G.last.replay.playing ? 'pause' : 'play' }); };
   $('estop').onclick = function () { post({ command: 'estop' }); };
   $('resume').onclick = function () { post({ command: 'resume' }); };
   $('manual').onclick = function () { post({ command: 'manual' }); };
@@ -183,7 +196,7 @@ const char* kScript = R"js(
   function release() { if (held) { held = null; drawStick(null); post({ command: 'twist', speed_mps: 0, yaw_rate_radps: 0 }); } }
   js.addEventListener('pointerup', release); js.addEventListener('pointercancel', release);
   setInterval(function () {
-    if (held && G.last && G.last.operator.mode === 'manual')
+    if (held && G.last && G.last.operator && G.last.operator.mode === 'manual')
       post({ command: 'twist', speed_mps: -held[1] * kMaxV, yaw_rate_radps: -held[0] * kMaxW });
   }, 200);
   document.body.setAttribute('data-ready', '1');
@@ -206,7 +219,10 @@ std::string dashboard_page(const std::string& title, const std::string& dygraphs
        "<span>robot <span id=\"robot-mode\" class=\"pill\">–</span></span><span>operator <span id=\"operator-mode\" "
        "class=\"pill\">–</span></span><span id=\"explored\"></span><span id=\"link\"></span><span><span id=\"updates\">0</span> "
        "updates</span></header>\n<main><div id=\"map\"></div>\n<aside>\n"
-       "<section><h2>Operator</h2><div id=\"controls\"><button id=\"estop\">E-STOP</button>"
+       "<section id=\"replay-box\" hidden><h2>Replay</h2><button id=\"play\">pause</button> "
+       "<input type=\"range\" id=\"replay-slider\" min=\"0\" max=\"1\" step=\"0.1\" value=\"0\" style=\"width:70%\"> "
+       "<span id=\"replay-time\"></span></section>\n"
+       "<section id=\"operator-box\"><h2>Operator</h2><div id=\"controls\"><button id=\"estop\">E-STOP</button>"
        "<button id=\"resume\">AUTONOMY</button><button id=\"manual\">MANUAL</button><span></span>"
        "<canvas id=\"joystick\" width=\"150\" height=\"150\" title=\"MANUAL: drag to drive\"></canvas>"
        "<div id=\"cmd-status\"></div>";

@@ -43,6 +43,22 @@ nlohmann::json gauge(const char* name, const char* unit, double v, double lo, do
 
 }  // namespace
 
+nlohmann::json mission_gauges(const mission::Readings& q, double battery_v, double battery_a, double soc,
+                              const mission::Thresholds& th) {
+  nlohmann::json g = nlohmann::json::array();
+  g.push_back(gauge("methane", "ppm", q.methane_ppm, 0, 1.3 * th.methane_alarm_ppm, th.methane_warn_ppm, th.methane_alarm_ppm, 0));
+  g.push_back(gauge("CO", "ppm", q.co_ppm, 0, 1.3 * th.co_alarm_ppm, th.co_warn_ppm, th.co_alarm_ppm, 1));
+  g.push_back(gauge("H2S", "ppm", q.h2s_ppm, 0, 1.3 * th.h2s_alarm_ppm, th.h2s_warn_ppm, th.h2s_alarm_ppm, 1));
+  g.push_back(gauge("O2", "% vol", q.oxygen_vol_pct, 15, 25, th.oxygen_low_vol_pct, th.oxygen_alarm_low_vol_pct, 2, true));
+  g.push_back(gauge("dose rate", "uSv/h", q.dose_usv_h, 0, 1.2 * th.dose_keep_out_usv_h, th.dose_warn_usv_h, th.dose_keep_out_usv_h, 2));
+  g.push_back(gauge("tip margin", "deg", q.tip_margin_rad * 180 / kPi, 0, 60, th.tip_margin_low_rad * 180 / kPi * 1.5,
+                    th.tip_margin_low_rad * 180 / kPi, 1, true));
+  g.push_back(gauge("battery", "V", battery_v, 10, 15, NAN, NAN, 2));
+  g.push_back(gauge("current", "A", battery_a, 0, 5, NAN, NAN, 2));
+  g.push_back(gauge("charge", "%", 100 * soc, 0, 100, 30, 15, 0, true));
+  return g;
+}
+
 DashboardFeed::DashboardFeed(station::Dashboard& dash, companion::OperatorGate& gate, nav::NavigateCompanion& nav,
                              mission::MissionCompanion* mission, bool real, std::vector<nav::NavGoal> goals)
     : dash_(dash), gate_(gate), nav_(nav), mission_(mission), real_(real), goals_(std::move(goals)) {
@@ -73,6 +89,9 @@ void DashboardFeed::tick(double t_s) {
         hold(false, t_s, "autonomy resumed from the dashboard");
         break;
       case K::kTwist: gate_.set_twist(c.speed_mps, c.yaw_rate_radps, t_s); break;
+      case K::kSeek:
+      case K::kPlay:
+      case K::kPause: break;  // a replay's: a live run's server refuses them
     }
   }
   const nav::Pose2d p = nav_.pose();
@@ -135,16 +154,7 @@ std::string DashboardFeed::state_json(double t_s) const {
                      {"temperature_c", num(q.temperature_c)},   {"tip_margin_rad", num(q.tip_margin_rad)},
                      {"battery_v", num(r.battery_voltage_v)},   {"battery_a", num(r.battery_current_a)},
                      {"soc", num(r.state_of_charge)},           {"energy_wh", num(r.energy_used_wh)}};
-    gauges.push_back(gauge("methane", "ppm", q.methane_ppm, 0, 1.3 * th.methane_alarm_ppm, th.methane_warn_ppm, th.methane_alarm_ppm, 0));
-    gauges.push_back(gauge("CO", "ppm", q.co_ppm, 0, 1.3 * th.co_alarm_ppm, th.co_warn_ppm, th.co_alarm_ppm, 1));
-    gauges.push_back(gauge("H2S", "ppm", q.h2s_ppm, 0, 1.3 * th.h2s_alarm_ppm, th.h2s_warn_ppm, th.h2s_alarm_ppm, 1));
-    gauges.push_back(gauge("O2", "% vol", q.oxygen_vol_pct, 15, 25, th.oxygen_low_vol_pct, th.oxygen_alarm_low_vol_pct, 2, true));
-    gauges.push_back(gauge("dose rate", "uSv/h", q.dose_usv_h, 0, 1.2 * th.dose_keep_out_usv_h, th.dose_warn_usv_h, th.dose_keep_out_usv_h, 2));
-    gauges.push_back(gauge("tip margin", "deg", q.tip_margin_rad * 180 / kPi, 0, 60, th.tip_margin_low_rad * 180 / kPi * 1.5,
-                           th.tip_margin_low_rad * 180 / kPi, 1, true));
-    gauges.push_back(gauge("battery", "V", r.battery_voltage_v, 10, 15, NAN, NAN, 2));
-    gauges.push_back(gauge("current", "A", r.battery_current_a, 0, 5, NAN, NAN, 2));
-    gauges.push_back(gauge("charge", "%", 100 * r.state_of_charge, 0, 100, 30, 15, 0, true));
+    for (const nlohmann::json& g : mission_gauges(q, r.battery_voltage_v, r.battery_current_a, r.state_of_charge, th)) gauges.push_back(g);
     const std::vector<mission::DecisionRecord>& d = m.decisions();
     nlohmann::json jd = nlohmann::json::array();
     for (size_t i = d.size() > 25 ? d.size() - 25 : 0; i < d.size(); ++i)

@@ -11,10 +11,15 @@
 
 #include "companion/operator_gate.h"
 #include "mission/mission_companion.h"
-#include "station/dashboard.h"
 #include <nlohmann/json.hpp>
 
+#include "station/dashboard.h"
+
 namespace georover_cli {
+
+/// The mission's sensor gauges (value, scale, level at the thresholds) for the page.
+nlohmann::json mission_gauges(const mission::Readings& readings, double battery_v, double battery_a, double soc,
+                              const mission::Thresholds& thresholds);
 
 class DashboardFeed {
  public:

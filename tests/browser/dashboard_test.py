@@ -179,6 +179,46 @@ def main():
     except (ValueError, KeyError) as e:
         check(False, "the run's JSON has a dashboard block (%s)" % e)
 
+    # replay --serve: the run just logged, with its time slider; pause, seek, and the page follows.
+    log = os.path.join(tmp, "out", "log.sqlite")
+    run, url = start(georover, ["replay", log, "--serve", "0", "--speed", "5", "--duration", "60", "--json"], tmp)
+    check(url is not None, "replay printed its dashboard URL: %s" % url)
+    if url:
+        driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+        try:
+            driver.get(url)
+            t_end = time.time() + 20
+            while time.time() < t_end and not driver.execute_script("return window.georover && window.georover.last && window.georover.last.replay"):
+                time.sleep(0.1)
+            slider = driver.find_element(By.ID, "replay-slider")
+            check(slider.is_displayed() and not driver.find_element(By.ID, "estop").is_displayed(),
+                  "a replay shows its time slider and no E-STOP")
+            driver.find_element(By.ID, "play").click()  # pause
+            t_end = time.time() + 5
+            while time.time() < t_end and driver.execute_script("return window.georover.last.replay.playing"):
+                time.sleep(0.05)
+            t1 = float(driver.execute_script("return window.georover.last.replay.t1_s"))
+            target = round(t1 - 0.5, 1)  # the rover drove from ~16 s to the e-stop
+            driver.execute_script("var s = document.getElementById('replay-slider'); s.value = arguments[0];"
+                                  "s.dispatchEvent(new Event('change'));", target)
+            t_end = time.time() + 5
+            while time.time() < t_end and abs(driver.execute_script("return window.georover.last.t_s") - target) > 0.2:
+                time.sleep(0.05)
+            got = driver.execute_script("return window.georover.last.t_s")
+            check(abs(got - target) <= 0.2, "the slider moved the replay to %.1f s of %.1f (shows %.1f)" % (target, t1, got))
+            time.sleep(1.5)
+            check(driver.execute_script("return window.georover.map && window.georover.map.track.length > 1"),
+                  "the replay's map has the track up to that time")
+        finally:
+            driver.quit()
+            run.terminate()
+            out, _ = run.communicate(timeout=60)
+        try:
+            j = json.loads(out)
+            check(j["seeks"] >= 1 and j["rejected"] == 0, "the replay took the seek (%d) and rejected nothing" % j["seeks"])
+        except (ValueError, KeyError) as e:
+            check(False, "replay's JSON (%s)" % e)
+
     # navigate: MANUAL and the virtual joystick drive the robot; released, it stops; AUTONOMY resumes the goal.
     run, url = start(georover, ["navigate", "flat_circle", "--goal", "3,1", "--goal-timeout", "120", "--serve", "0",
                                 "--real-time", "--json", "--no-log"], tmp)

@@ -68,6 +68,34 @@ TEST(DashboardCommand, BadBodiesAreRefusedWithOneLineNamingTheField) {
   }
 }
 
+// A replay's page seeks, plays and pauses; a live run's drives the robot; neither takes the other's.
+TEST(DashboardCommand, ReplayCommandsOnlyInAReplay) {
+  std::string why;
+  auto c = parse_command(R"({"command":"seek","t_s":12.5})", &why, true);
+  ASSERT_TRUE(c) << why;
+  EXPECT_EQ(c->kind, OperatorCommand::Kind::kSeek);
+  EXPECT_DOUBLE_EQ(c->t_s, 12.5);
+  EXPECT_TRUE(parse_command(R"({"command":"play"})", &why, true));
+  EXPECT_TRUE(parse_command(R"({"command":"pause"})", &why, true));
+  struct Case {
+    const char* body;
+    bool replay;
+    const char* starts;
+  } cases[] = {
+      {R"({"command":"seek","t_s":1})", false, "command: must be one of estop, resume, manual, twist (got 'seek')"},
+      {R"({"command":"estop"})", true, "command: must be one of seek, play, pause (this is a replay) (got 'estop')"},
+      {R"({"command":"seek"})", true, "t_s: must be a number in [0, 1e+07]"},
+      {R"({"command":"seek","t_s":-1})", true, "t_s: must be a number in [0, 1e+07]"},
+      {R"({"command":"seek","t_s":"soon"})", true, "t_s: must be a number"},
+      {R"({"command":"seek","t_s":1,"speed_mps":0})", true, "seek: takes t_s only"},
+      {R"({"command":"play","t_s":1})", true, "play: takes no other key"},
+  };
+  for (const Case& k : cases) {
+    EXPECT_FALSE(parse_command(k.body, &why, k.replay)) << k.body;
+    EXPECT_EQ(why.rfind(k.starts, 0), 0u) << k.body << " -> " << why;
+  }
+}
+
 TEST(DashboardServeAddress, PortsAndAddresses) {
   std::string why;
   auto a = station::parse_serve_address("8080", &why);
