@@ -46,6 +46,13 @@ const char* kScript = R"js(
   L.control.scale({ imperial: false, metric: true }).addTo(map);
   var grid = null, fitted = false, hazards = L.layerGroup().addTo(map), zones = L.layerGroup().addTo(map);
   var trail = L.polyline([], { color: '#0055ff', weight: 2 }).addTo(map);
+  var layerOverlays = {}, layerControl = L.control.layers(null, {}, { collapsed: true }).addTo(map);
+  var stops = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+  function ramp(f) {
+    f = Math.max(0, Math.min(1, f)) * (stops.length - 1);
+    var i = Math.min(stops.length - 2, Math.floor(f)), u = f - i, a = stops[i], b = stops[i + 1];
+    return [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1]), a[2] + u * (b[2] - a[2])];
+  }
   var robot = L.polygon([[0, 0], [0, 0], [0, 0]], { color: '#d40', weight: 2, fillOpacity: 0.7 }).addTo(map);
   var goal = null;  // the navigation's goal, drawn once there is one
   function gridImage(g) {
@@ -68,6 +75,24 @@ const char* kScript = R"js(
     }
     if (m.track) trail.setLatLngs(m.track.map(function (p) { return [p[1], p[0]]; }));
     if (m.grid === null && grid) { map.removeLayer(grid); grid = null; }
+    (m.layers || []).forEach(function (l) {
+      var bin = atob(l.v), u = new Uint8Array(bin.length);
+      for (var i = 0; i < bin.length; ++i) u[i] = bin.charCodeAt(i);
+      var v = new Float32Array(u.buffer), lo = Infinity, hi = -Infinity;
+      v.forEach(function (x) { if (isFinite(x)) { lo = Math.min(lo, x); hi = Math.max(hi, x); } });
+      var g = { ox: l.grid.ox, oy: l.grid.oy, r: l.grid.r, w: l.grid.w, h: l.grid.h, cells: null };
+      var span = hi > lo ? hi - lo : 1, c = document.createElement('canvas'); c.width = g.w; c.height = g.h;
+      var ctx = c.getContext('2d'), img = ctx.createImageData(g.w, g.h);
+      for (var row = 0; row < g.h; ++row) for (var col = 0; col < g.w; ++col) {
+        var x = v[row * g.w + col], j = ((g.h - 1 - row) * g.w + col) * 4;
+        if (!isFinite(x)) continue;
+        var rgba = ramp((x - lo) / span); img.data[j] = rgba[0]; img.data[j + 1] = rgba[1]; img.data[j + 2] = rgba[2]; img.data[j + 3] = 170;
+      }
+      ctx.putImageData(img, 0, 0);
+      var b = [[g.oy, g.ox], [g.oy + g.h * g.r, g.ox + g.w * g.r]], key = l.name + ' (' + l.unit + ')';
+      if (!layerOverlays[key]) { layerOverlays[key] = L.imageOverlay(c.toDataURL(), b); layerControl.addOverlay(layerOverlays[key], key); }
+      else layerOverlays[key].setUrl(c.toDataURL());
+    });
     zones.clearLayers();
     (m.keep_out || []).forEach(function (z) { L.polygon(z.map(function (p) { return [p[1], p[0]]; }), { color: '#c00', weight: 2, fillOpacity: 0.25 }).addTo(zones); });
     hazards.clearLayers();

@@ -1,5 +1,7 @@
 #include "telemetry/mission_report.h"
 
+#include "telemetry/base64.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -54,27 +56,8 @@ void num_array(std::string& out, const std::vector<double>& v, int digits = 6) {
 // Little-endian float32 values as base64 (NaN and infinities stay NaN/inf): a tenth of the JSON text's parse
 // time for the long series, and 4 bytes a value.
 void f32_base64(std::string& out, const std::vector<double>& v) {
-  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::vector<uint8_t> bytes(v.size() * 4);
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    const float f = float(v[i]);
-    uint32_t u;
-    std::memcpy(&u, &f, 4);
-    for (int k = 0; k < 4; ++k) bytes[4 * i + k] = uint8_t(u >> (8 * k));
-  }
   out += '"';
-  std::size_t i = 0;
-  for (; i + 2 < bytes.size(); i += 3) {
-    const uint32_t n = (uint32_t(bytes[i]) << 16) | (uint32_t(bytes[i + 1]) << 8) | bytes[i + 2];
-    out += kAlphabet[(n >> 18) & 63], out += kAlphabet[(n >> 12) & 63], out += kAlphabet[(n >> 6) & 63], out += kAlphabet[n & 63];
-  }
-  if (i + 1 == bytes.size()) {
-    const uint32_t n = uint32_t(bytes[i]) << 16;
-    out += kAlphabet[(n >> 18) & 63], out += kAlphabet[(n >> 12) & 63], out += "==";
-  } else if (i + 2 == bytes.size()) {
-    const uint32_t n = (uint32_t(bytes[i]) << 16) | (uint32_t(bytes[i + 1]) << 8);
-    out += kAlphabet[(n >> 18) & 63], out += kAlphabet[(n >> 12) & 63], out += kAlphabet[(n >> 6) & 63], out += '=';
-  }
+  out += telemetry::f32_base64(std::vector<float>(v.begin(), v.end()));
   out += '"';
 }
 

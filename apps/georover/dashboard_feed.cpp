@@ -7,6 +7,7 @@
 
 #include "apps/georover/commands.h"
 #include "core/protocol.h"
+#include "telemetry/base64.h"
 
 namespace georover_cli {
 namespace {
@@ -155,6 +156,7 @@ std::string DashboardFeed::state_json(double t_s) const {
                      {"battery_v", num(r.battery_voltage_v)},   {"battery_a", num(r.battery_current_a)},
                      {"soc", num(r.state_of_charge)},           {"energy_wh", num(r.energy_used_wh)}};
     for (const nlohmann::json& g : mission_gauges(q, r.battery_voltage_v, r.battery_current_a, r.state_of_charge, th)) gauges.push_back(g);
+    gauges.push_back(gauge("vibration", "m/s2 RMS", r.accel_rms_mps2, 0, 2, NAN, NAN, 3));
     const std::vector<mission::DecisionRecord>& d = m.decisions();
     nlohmann::json jd = nlohmann::json::array();
     for (size_t i = d.size() > 25 ? d.size() - 25 : 0; i < d.size(); ++i)
@@ -205,6 +207,29 @@ std::string DashboardFeed::map_json() const {
   }
   j["keep_out"] = zones;
   j["hazards"] = hz;
+  // The hazard layers (the survey's kernel means where its confidence is ≥ 0.1), coarsened 4× for the page.
+  nlohmann::json layers = nlohmann::json::array();
+  if (mission_) {
+    struct L {
+      mission::HazardKind k;
+      const char *name, *unit;
+    };
+    for (const L& l : {L{mission::HazardKind::kMethane, "methane", "ppm"}, L{mission::HazardKind::kCo, "CO", "ppm"},
+                       L{mission::HazardKind::kH2s, "H2S", "ppm"}, L{mission::HazardKind::kOxygen, "oxygen", "% vol"},
+                       L{mission::HazardKind::kTemperature, "temperature", "C"}}) {
+      const survey::KernelMap& km = mission_->survey().layer(l.k);
+      const nav::GridGeometry& kg = km.grid();
+      const int f = 4, w = kg.width_cells / f, h = kg.height_cells / f;
+      std::vector<float> v(size_t(w) * size_t(h), NAN);
+      for (int cy = 0; cy < h; ++cy)
+        for (int cx = 0; cx < w; ++cx)
+          if (km.confidence(f * cx, f * cy) >= 0.1) v[size_t(cy) * size_t(w) + size_t(cx)] = float(km.mean(f * cx, f * cy));
+      layers.push_back({{"name", l.name}, {"unit", l.unit},
+                        {"grid", {{"ox", kg.origin_x_m}, {"oy", kg.origin_y_m}, {"r", f * kg.resolution_m}, {"w", w}, {"h", h}}},
+                        {"v", telemetry::f32_base64(v)}});
+    }
+  }
+  j["layers"] = layers;
   return j.dump();
 }
 

@@ -1,5 +1,7 @@
 #include "apps/georover/mission_log_report.h"
 
+#include "telemetry/base64.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -7,49 +9,6 @@
 
 namespace georover_cli {
 namespace {
-
-const char kB64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-
-std::string base64(const std::vector<float>& v) {
-  std::string bytes(v.size() * sizeof(float), '\0');
-  if (!v.empty()) std::memcpy(&bytes[0], v.data(), bytes.size());
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    uint32_t n = uint32_t(uint8_t(bytes[i])) << 16;
-    if (i + 1 < bytes.size()) n |= uint32_t(uint8_t(bytes[i + 1])) << 8;
-    if (i + 2 < bytes.size()) n |= uint32_t(uint8_t(bytes[i + 2]));
-    out += kB64[(n >> 18) & 63];
-    out += kB64[(n >> 12) & 63];
-    out += i + 1 < bytes.size() ? kB64[(n >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? kB64[n & 63] : '=';
-  }
-  return out;
-}
-
-std::vector<float> unbase64(const std::string& s) {
-  int val[256];
-  for (int& x : val) x = -1;
-  for (int i = 0; i < 64; ++i) val[uint8_t(kB64[i])] = i;
-  std::string bytes;
-  uint32_t acc = 0;
-  int bits = 0;
-  for (char c : s) {
-    if (c == '=') break;
-    const int d = val[uint8_t(c)];
-    if (d < 0) throw std::runtime_error("report_layers: a value is not base64");
-    acc = (acc << 6) | uint32_t(d);
-    bits += 6;
-    if (bits >= 8) {
-      bits -= 8;
-      bytes += char((acc >> bits) & 0xff);
-    }
-  }
-  if (bytes.size() % sizeof(float)) throw std::runtime_error("report_layers: a layer's bytes are not whole floats");
-  std::vector<float> v(bytes.size() / sizeof(float));
-  if (!v.empty()) std::memcpy(v.data(), bytes.data(), bytes.size());
-  return v;
-}
 
 std::string points_text(const telemetry::ReportPolygon& p) {
   std::string s;
@@ -123,7 +82,7 @@ void log_report_extras(telemetry::SqliteLog& db, const telemetry::MissionReport&
                                                         {"resolution_m", "REAL"}, {"width", "INTEGER"}, {"height", "INTEGER"},
                                                         {"values_f32_base64", "TEXT"}});
   for (const telemetry::ReportLayer& l : rep.layers) {
-    const std::string v = base64(l.values);
+    const std::string v = telemetry::f32_base64(l.values);
     db.insert_mixed(layers, {0, 0, l.grid.origin_x_m, l.grid.origin_y_m, l.grid.resolution_m, double(l.grid.width), double(l.grid.height), 0},
                     {l.name.c_str(), l.unit.c_str(), nullptr, nullptr, nullptr, nullptr, nullptr, v.c_str()});
   }
@@ -238,7 +197,9 @@ telemetry::MissionReport mission_report_from_log(const telemetry::SqliteReader& 
     const telemetry::SqliteRows l = db.query(
         "SELECT name, unit, origin_x_m, origin_y_m, resolution_m, width, height, values_f32_base64 FROM report_layers ORDER BY rowid");
     for (const auto& r : l.rows) {
-      telemetry::ReportLayer layer{r[0].text, r[1].text, {r[2].real(), r[3].real(), r[4].real(), int(r[5].real()), int(r[6].real())}, unbase64(r[7].text)};
+      telemetry::ReportLayer layer{r[0].text, r[1].text, {r[2].real(), r[3].real(), r[4].real(), int(r[5].real()), int(r[6].real())}, {}};
+      if (!telemetry::f32_unbase64(r[7].text, &layer.values))
+        throw std::runtime_error("report_layers: layer '" + layer.name + "' is not base64 of float32 values");
       if (layer.values.size() != size_t(layer.grid.width) * size_t(layer.grid.height))
         throw std::runtime_error("report_layers: layer '" + layer.name + "' has the wrong number of values");
       rep.layers.push_back(std::move(layer));

@@ -148,6 +148,8 @@ def main():
         w, h, rows = png_pixels(shot)
         dark = sum(1 for r in rows for p in r if max(p) < 60)          # occupied cells (20, 20, 20)
         light = sum(1 for r in rows for p in r if min(p) > 240)        # free cells (250, 250, 250)
+        layers = driver.execute_script("return document.querySelectorAll('.leaflet-control-layers-selector').length")
+        check(layers >= 5, "the hazard layers are on the map's layer control (%d)" % layers)
         check(dark > 200 and light > 2000, "the map is drawn: %d dark (occupied) and %d light (free) pixels of %d" % (dark, light, w * h))
         driver.find_element(By.ID, "estop").click()
         t_click = time.time()
