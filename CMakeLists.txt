@@ -10,6 +10,16 @@ option(GEOROVER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(GEOROVER_TESTS "Build the test suites" ON)
 option(GEOROVER_BENCH "Build the benchmarks" ON)
 
+# ccache (Debian's, installed by scripts/install-deps) when present: a rebuild of unchanged sources, in this tree
+# or in another clone of it (paths under the source folder are hashed relative to it), is a cache hit.
+option(GEOROVER_CCACHE "Compile through ccache when it is installed" ON)
+find_program(GEOROVER_CCACHE_PROGRAM ccache)
+if(GEOROVER_CCACHE AND GEOROVER_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+      ${GEOROVER_CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CMAKE_CXX_COMPILER_LAUNCHER})
+endif()
+
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(GEOROVER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -154,7 +154,15 @@ struct Dashboard::Impl {
   std::vector<OperatorCommand> commands;
   Counters counters;
   bool stopping = false;
+  int live_streams = 0;  // open /events streams: each holds a server thread
 };
+
+namespace {
+// The server's threads, and how many of them live views may hold: the rest always answer the page and, above
+// all, the operator's commands (an E-STOP must never wait for a thread).
+constexpr size_t kServerThreads = 16;
+constexpr int kMaxStreams = 8;
+}  // namespace
 
 Dashboard::Dashboard(const ServeAddress& where, const std::string& title, bool replay)
     : impl_(std::make_unique<Impl>()), where_(where) {
@@ -168,6 +176,7 @@ Dashboard::Dashboard(const ServeAddress& where, const std::string& title, bool r
   s.set_read_timeout(5, 0);
   s.set_write_timeout(5, 0);
   s.set_keep_alive_max_count(1000);
+  s.new_task_queue = [] { return new httplib::ThreadPool(kServerThreads); };
   s.set_pre_routing_handler([im](const httplib::Request&, httplib::Response&) {
     std::lock_guard<std::mutex> lk(im->m);
     ++im->counters.requests;
@@ -190,6 +199,11 @@ Dashboard::Dashboard(const ServeAddress& where, const std::string& title, bool r
   s.Get("/events", [im](const httplib::Request&, httplib::Response& res) {
     {
       std::lock_guard<std::mutex> lk(im->m);
+      if (im->live_streams >= kMaxStreams) {
+        json_error(res, 503, "too many live views of this run (" + std::to_string(kMaxStreams) + "): close one");
+        return;
+      }
+      ++im->live_streams;
       ++im->counters.sse_clients;
     }
     res.set_header("Cache-Control", "no-store");
@@ -211,6 +225,9 @@ Dashboard::Dashboard(const ServeAddress& where, const std::string& title, bool r
       lk.unlock();
       if (out.empty()) out = ": keep-alive\n\n";
       return sink.write(out.data(), out.size());
+    }, [im](bool) {
+      std::lock_guard<std::mutex> lk(im->m);
+      --im->live_streams;
     });
   });
   const std::string token = token_;

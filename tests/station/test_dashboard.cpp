@@ -222,6 +222,52 @@ TEST(Dashboard, EventStreamCarriesTheStateAtThePublishedRate) {
   EXPECT_GE(events, 10u) << "fewer than 5 per second";
 }
 
+// Live views hold a server thread each: past 8 the next is refused (503), and a command still gets through.
+TEST(Dashboard, TooManyLiveViewsAreRefusedAndCommandsStillGetThrough) {
+  station::Dashboard d(station::ServeAddress{"127.0.0.1", 0}, "test run");
+  std::vector<int> streams;
+  const std::string req = request("GET", "/events");
+  for (int i = 0; i < 8; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in a{};
+    a.sin_family = AF_INET;
+    a.sin_port = htons(uint16_t(d.port()));
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    ASSERT_EQ(::send(fd, req.data(), req.size(), MSG_NOSIGNAL), ssize_t(req.size()));
+    streams.push_back(fd);
+  }
+  // The eight are being served (their headers arrive) before the ninth asks.
+  for (int fd : streams) {
+    timeval tv{2, 0};
+    ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+    char buf[256];
+    EXPECT_GT(::recv(fd, buf, sizeof buf, 0), 0);
+  }
+  EXPECT_EQ(status_of(raw(d.port(), req)), 503);
+  EXPECT_EQ(status_of(raw(d.port(), request("POST", "/api/command", R"({"command":"estop"})"))), 202);
+  EXPECT_EQ(d.take_commands().size(), 1u);
+  for (int fd : streams) ::close(fd);
+  // Closed, they free their places (the server notices at its next write: within a second).
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  d.publish_state("{}");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_port = htons(uint16_t(d.port()));
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  ASSERT_EQ(::send(fd, req.data(), req.size(), MSG_NOSIGNAL), ssize_t(req.size()));
+  timeval tv{2, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+  char buf[256];
+  const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+  ::close(fd);
+  ASSERT_GT(n, 0);
+  EXPECT_EQ(status_of(std::string(buf, size_t(n))), 200);
+}
+
 TEST(Dashboard, ANonLoopbackBindRefusesACommandWithoutTheToken) {
   station::Dashboard d(station::ServeAddress{"0.0.0.0", 0}, "test run");
   ASSERT_EQ(d.token().size(), 32u);
