@@ -22,6 +22,7 @@ void register_all(CLI::App& app, int* exit_code) {
   register_flash(app, exit_code);
   register_teleop(app, exit_code);
   register_replay(app, exit_code);
+  register_campaign(app, exit_code);
 #ifdef GEOROVER_HAVE_HIL
   register_hil(app, exit_code);
 #endif

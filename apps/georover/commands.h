@@ -43,6 +43,7 @@ void register_mission(CLI::App& app, int* exit_code);
 void register_flash(CLI::App& app, int* exit_code);
 void register_teleop(CLI::App& app, int* exit_code);
 void register_replay(CLI::App& app, int* exit_code);
+void register_campaign(CLI::App& app, int* exit_code);
 #ifdef GEOROVER_HAVE_HIL
 void register_hil(CLI::App& app, int* exit_code);
 #endif
