@@ -13,6 +13,7 @@
 #include "apps/georover/controller_arg.h"
 #include "apps/georover/stop_signals.h"
 #include "apps/georover/options.h"
+#include "apps/georover/port_arg.h"
 #include "apps/georover/progress.h"
 #include "apps/georover/scenario_arg.h"
 #include "hil/flashed_params.h"
@@ -84,9 +85,7 @@ int run_pty_bridge(const sim::Scenario& sc, const hil::HilParams& hp, uint64_t s
         io_error = e.what();
       }
     }
-    // Pace: the simulated time never runs ahead of the wall clock (a real robot's time is the clock's).
-    const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
-    if (std::chrono::steady_clock::now() < due) std::this_thread::sleep_until(due);
+    pace_to_wall_clock(wall0, t_s);  // the simulated time never runs ahead of the wall clock (a real robot's is the clock's)
   };
   const sim::RunSummary s = simulation.run(opt, nullptr);
   if (!io_error.empty()) {

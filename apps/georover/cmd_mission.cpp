@@ -519,10 +519,7 @@ void register_mission(CLI::App& app, int* exit_code) {
     };
     opt.on_step = [&] {
       t_s += sc.step_s;
-      if (a->real_time) {  // simulated time never runs ahead of the wall clock
-        const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
-        if (std::chrono::steady_clock::now() < due) std::this_thread::sleep_until(due);
-      }
+      if (a->real_time) pace_to_wall_clock(wall0, t_s);  // simulated time never runs ahead of the wall clock
       const sim::VehicleState& v = simulation->vehicle().state();
       tick(v.x_m, v.y_m);
     };
@@ -535,17 +532,7 @@ void register_mission(CLI::App& app, int* exit_code) {
       pp.max_duration_s = bound_s;
       int t_link = 0;
       if (log) t_link = log->db().create_table("link_events", {{"t_s", "REAL"}, {"kind", "TEXT"}, {"detail", "TEXT"}});
-      const auto on_event = [&](double t, const char* kind, const std::string& detail) {
-        if (log && io_error.empty()) {
-          try {
-            log->db().insert_mixed(t_link, {t, 0, 0}, {nullptr, kind, detail.c_str()});
-          } catch (const std::exception& x) {
-            io_error = x.what();
-          }
-        }
-        if (!a->json) std::fprintf(stderr, "%s  %s: %s\n", drawn ? "\n" : "", kind, detail.c_str());
-        drawn = false;
-      };
+      const auto on_event = link_event_sink(log ? &log->db() : nullptr, t_link, &io_error, a->json, &drawn);
       link_run = companion::run_over_port(*driven, *port, board_port.get(), pp,
                                           [&](double t) {
                                             t_s = t;

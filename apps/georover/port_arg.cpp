@@ -1,7 +1,9 @@
 #include "apps/georover/port_arg.h"
 
 #include <cstdint>
+#include <cstdio>
 #include <iostream>
+#include <thread>
 
 #include "apps/georover/commands.h"
 #include "apps/georover/options.h"
@@ -38,6 +40,26 @@ nlohmann::json link_json(const companion::PortRunResult& r, bool with_board) {
     j["board_reconnects"] = r.board_reconnects;
   }
   return j;
+}
+
+std::function<void(double, const char*, const std::string&)> link_event_sink(telemetry::SqliteLog* db, int table,
+                                                                             std::string* io_error, bool quiet, bool* drawn) {
+  return [=](double t, const char* kind, const std::string& detail) {
+    if (db && io_error->empty()) {
+      try {
+        db->insert_mixed(table, {t, 0, 0}, {nullptr, kind, detail.c_str()});
+      } catch (const std::exception& x) {
+        *io_error = x.what();
+      }
+    }
+    if (!quiet) std::fprintf(stderr, "%s  %s: %s\n", *drawn ? "\n" : "", kind, detail.c_str());
+    *drawn = false;
+  };
+}
+
+void pace_to_wall_clock(std::chrono::steady_clock::time_point wall0, double t_s) {
+  const auto due = wall0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(t_s));
+  if (std::chrono::steady_clock::now() < due) std::this_thread::sleep_until(due);
 }
 
 }  // namespace georover_cli

@@ -3,6 +3,8 @@
 /// What every subcommand that can drive a real robot (calibrate, navigate, mission, teleop) shares: the
 /// --port/--baud options, opening the port with the one-line error of a bad option, and the JSON block that
 /// reports the link.
+#include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <CLI/CLI.hpp>
@@ -10,6 +12,7 @@
 
 #include "companion/port_runner.h"
 #include "companion/serial_port.h"
+#include "telemetry/sqlite_log.h"
 
 namespace georover_cli {
 
@@ -23,5 +26,14 @@ std::unique_ptr<companion::SerialPort> open_port_arg(const std::string& path, in
 /// The run's link as JSON: end, message, bytes each way, telemetry frames, losses and reconnects (and the
 /// sensor board's port when with_board).
 nlohmann::json link_json(const companion::PortRunResult& r, bool with_board = false);
+
+/// run_over_port's on_event for a run with a log: each link event into the log's table (t_s, kind, detail; db may
+/// be null; an I/O error goes to *io_error and stops further inserts) and, unless quiet, on stderr as
+/// "  kind: detail" (after a newline when *drawn says a progress line is on screen).
+std::function<void(double, const char*, const std::string&)> link_event_sink(telemetry::SqliteLog* db, int table,
+                                                                             std::string* io_error, bool quiet, bool* drawn);
+
+/// Sleeps until the wall clock has caught up with t_s of simulated time since wall0 (`--real-time`).
+void pace_to_wall_clock(std::chrono::steady_clock::time_point wall0, double t_s);
 
 }  // namespace georover_cli

@@ -53,6 +53,24 @@ def start(georover, args, tmp):
     return p, url
 
 
+def wait_until(fn, timeout_s):
+    """True as soon as fn() is; False after timeout_s of wall clock."""
+    t_end = time.time() + timeout_s
+    while time.time() < t_end:
+        if fn():
+            return True
+        time.sleep(0.05)
+    return bool(fn())
+
+
+def text_of(driver, element_id):
+    return driver.find_element(By.ID, element_id).text
+
+
+def chrome(opts):
+    return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+
+
 def get_json(url):
     with urllib.request.urlopen(url, timeout=5) as r:
         return json.loads(r.read())
@@ -122,13 +140,11 @@ def main():
               "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1"):
         opts.add_argument(a)
     opts.binary_location = "/usr/bin/chromium"
-    driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+    driver = chrome(opts)
     try:
         driver.set_page_load_timeout(30)
         driver.get(url)
-        t_end = time.time() + 20
-        while time.time() < t_end and not driver.execute_script("return window.georover && window.georover.maps > 0 && window.georover.updates > 0"):
-            time.sleep(0.2)
+        wait_until(lambda: driver.execute_script("return window.georover && window.georover.maps > 0 && window.georover.updates > 0"), 20)
         n0, w0 = driver.execute_script("return window.georover.updates"), time.time()
         time.sleep(3.0)
         n1, w1 = driver.execute_script("return window.georover.updates"), time.time()
@@ -136,10 +152,8 @@ def main():
         check(rate >= 5.0, "state updates arrive at %.1f per second (>= 5)" % rate)
         check(driver.execute_script("return window.georover.errors") == 0, "no update failed to parse")
         # The mission under way: the robot in AUTO (the rover drives).
-        t_end = time.time() + 30
-        while time.time() < t_end and driver.find_element(By.ID, "robot-mode").text != "AUTO":
-            time.sleep(0.1)
-        check(driver.find_element(By.ID, "robot-mode").text == "AUTO", "the mission drives the robot (AUTO) at %.0f s" %
+        wait_until(lambda: text_of(driver, "robot-mode") == "AUTO", 30)
+        check(text_of(driver, "robot-mode") == "AUTO", "the mission drives the robot (AUTO) at %.0f s" %
               driver.execute_script("return window.georover.last.t_s"))
         time.sleep(3.0)
         shot = driver.find_element(By.ID, "map").screenshot_as_png
@@ -153,12 +167,7 @@ def main():
         check(dark > 200 and light > 2000, "the map is drawn: %d dark (occupied) and %d light (free) pixels of %d" % (dark, light, w * h))
         driver.find_element(By.ID, "estop").click()
         t_click = time.time()
-        held = False
-        while time.time() - t_click < 5:
-            if driver.find_element(By.ID, "robot-mode").text == "HOLD" and driver.find_element(By.ID, "operator-mode").text == "estop":
-                held = True
-                break
-            time.sleep(0.05)
+        held = wait_until(lambda: text_of(driver, "robot-mode") == "HOLD" and text_of(driver, "operator-mode") == "estop", 5)
         check(held, "after E-STOP the page shows the robot in HOLD and the operator's e-stop (%.2f s wall)" % (time.time() - t_click))
         s = get_json(base + "/api/state")
         k, seen = s["operator"]["estop_s"], s["operator"]["estop_hold_seen_s"]
@@ -166,10 +175,8 @@ def main():
               "HOLD in a Telemetry %s ms of simulated time after the e-stop (<= 200)" % (None if k is None or seen is None else round(1e3 * (seen - k))))
         check(any("operator: emergency stop" in d["reason"] for d in s.get("decisions", [])), "the mission logged the operator's e-stop")
         driver.find_element(By.ID, "resume").click()
-        t0 = time.time()
-        while time.time() - t0 < 5 and driver.find_element(By.ID, "operator-mode").text != "autonomy":
-            time.sleep(0.05)
-        check(driver.find_element(By.ID, "operator-mode").text == "autonomy", "AUTONOMY gives the mission the robot back")
+        wait_until(lambda: text_of(driver, "operator-mode") == "autonomy", 5)
+        check(text_of(driver, "operator-mode") == "autonomy", "AUTONOMY gives the mission the robot back")
     finally:
         driver.quit()
         run.terminate()
@@ -186,26 +193,20 @@ def main():
     run, url = start(georover, ["replay", log, "--serve", "0", "--speed", "5", "--duration", "60", "--json"], tmp)
     check(url is not None, "replay printed its dashboard URL: %s" % url)
     if url:
-        driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+        driver = chrome(opts)
         try:
             driver.get(url)
-            t_end = time.time() + 20
-            while time.time() < t_end and not driver.execute_script("return window.georover && window.georover.last && window.georover.last.replay"):
-                time.sleep(0.1)
+            wait_until(lambda: driver.execute_script("return window.georover && window.georover.last && window.georover.last.replay"), 20)
             slider = driver.find_element(By.ID, "replay-slider")
             check(slider.is_displayed() and not driver.find_element(By.ID, "estop").is_displayed(),
                   "a replay shows its time slider and no E-STOP")
             driver.find_element(By.ID, "play").click()  # pause
-            t_end = time.time() + 5
-            while time.time() < t_end and driver.execute_script("return window.georover.last.replay.playing"):
-                time.sleep(0.05)
+            wait_until(lambda: not (driver.execute_script("return window.georover.last.replay.playing")), 5)
             t1 = float(driver.execute_script("return window.georover.last.replay.t1_s"))
             target = round(t1 - 0.5, 1)  # the rover drove from ~16 s to the e-stop
             driver.execute_script("var s = document.getElementById('replay-slider'); s.value = arguments[0];"
                                   "s.dispatchEvent(new Event('change'));", target)
-            t_end = time.time() + 5
-            while time.time() < t_end and abs(driver.execute_script("return window.georover.last.t_s") - target) > 0.2:
-                time.sleep(0.05)
+            wait_until(lambda: abs(driver.execute_script("return window.georover.last.t_s") - target) <= 0.2, 5)
             got = driver.execute_script("return window.georover.last.t_s")
             check(abs(got - target) <= 0.2, "the slider moved the replay to %.1f s of %.1f (shows %.1f)" % (target, t1, got))
             time.sleep(1.5)
@@ -226,19 +227,15 @@ def main():
                                 "--real-time", "--json", "--no-log"], tmp)
     check(url is not None, "navigate printed its dashboard URL: %s" % url)
     if url:
-        driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+        driver = chrome(opts)
         try:
             driver.get(url)
-            t_end = time.time() + 30
-            while time.time() < t_end and not driver.execute_script(
-                    "return window.georover && window.georover.last && window.georover.last.robot && window.georover.last.robot.mode === 'AUTO'"):
-                time.sleep(0.1)
+            wait_until(lambda: driver.execute_script(
+                    "return window.georover && window.georover.last && window.georover.last.robot && window.georover.last.robot.mode === 'AUTO'"), 30)
             check(driver.execute_script("return window.georover.last.state").startswith("GOAL 1/1"), "navigate shows its goal")
             driver.find_element(By.ID, "manual").click()
-            t0 = time.time()
-            while time.time() - t0 < 5 and driver.find_element(By.ID, "operator-mode").text != "manual":
-                time.sleep(0.05)
-            check(driver.find_element(By.ID, "operator-mode").text == "manual", "MANUAL: the operator has the robot")
+            wait_until(lambda: text_of(driver, "operator-mode") == "manual", 5)
+            check(text_of(driver, "operator-mode") == "manual", "MANUAL: the operator has the robot")
             stick = driver.find_element(By.ID, "joystick")
             ActionChains(driver).move_to_element(stick).click_and_hold().move_by_offset(0, -45).perform()
             speeds = []
@@ -253,10 +250,8 @@ def main():
             still = abs(driver.execute_script("return window.georover.last.robot.speed_mps"))
             check(still < 0.03, "released, the joystick stops it (%.3f m/s 1.5 s later)" % still)
             driver.find_element(By.ID, "resume").click()
-            t0 = time.time()
-            while time.time() - t0 < 5 and driver.find_element(By.ID, "operator-mode").text != "autonomy":
-                time.sleep(0.05)
-            check(driver.find_element(By.ID, "operator-mode").text == "autonomy", "AUTONOMY: the navigation has it again")
+            wait_until(lambda: text_of(driver, "operator-mode") == "autonomy", 5)
+            check(text_of(driver, "operator-mode") == "autonomy", "AUTONOMY: the navigation has it again")
         finally:
             driver.quit()
             run.terminate()

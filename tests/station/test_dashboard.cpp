@@ -115,8 +115,8 @@ TEST(DashboardServeAddress, PortsAndAddresses) {
   }
 }
 
-// A raw exchange on a new TCP connection: sends bytes, returns what came back until the server closed or 2 s.
-std::string raw(int port, const std::string& bytes) {
+// A new TCP connection to 127.0.0.1:port, or −1.
+int connect_local(int port) {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -124,8 +124,15 @@ std::string raw(int port, const std::string& bytes) {
   a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   if (::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0) {
     ::close(fd);
-    return "connect failed";
+    return -1;
   }
+  return fd;
+}
+
+// A raw exchange on a new TCP connection: sends bytes, returns what came back until the server closed or 2 s.
+std::string raw(int port, const std::string& bytes) {
+  const int fd = connect_local(port);
+  if (fd < 0) return "connect failed";
   timeval tv{1, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   size_t off = 0;
@@ -195,12 +202,8 @@ TEST(Dashboard, EventStreamCarriesTheStateAtThePublishedRate) {
     }
   });
   // Reads the stream for 2 s on a raw socket.
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(uint16_t(d.port()));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int fd = connect_local(d.port());
+  ASSERT_GE(fd, 0);
   const std::string req = request("GET", "/events");
   ASSERT_EQ(::send(fd, req.data(), req.size(), MSG_NOSIGNAL), ssize_t(req.size()));
   timeval tv{0, 200000};
@@ -228,12 +231,8 @@ TEST(Dashboard, TooManyLiveViewsAreRefusedAndCommandsStillGetThrough) {
   std::vector<int> streams;
   const std::string req = request("GET", "/events");
   for (int i = 0; i < 8; ++i) {
-    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_port = htons(uint16_t(d.port()));
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+    const int fd = connect_local(d.port());
+    ASSERT_GE(fd, 0);
     ASSERT_EQ(::send(fd, req.data(), req.size(), MSG_NOSIGNAL), ssize_t(req.size()));
     streams.push_back(fd);
   }
@@ -252,12 +251,8 @@ TEST(Dashboard, TooManyLiveViewsAreRefusedAndCommandsStillGetThrough) {
   std::this_thread::sleep_for(std::chrono::milliseconds(2500));
   d.publish_state("{}");
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_port = htons(uint16_t(d.port()));
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::connect(fd, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  const int fd = connect_local(d.port());
+  ASSERT_GE(fd, 0);
   ASSERT_EQ(::send(fd, req.data(), req.size(), MSG_NOSIGNAL), ssize_t(req.size()));
   timeval tv{2, 0};
   ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
