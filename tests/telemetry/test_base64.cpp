@@ -26,7 +26,7 @@ TEST(Base64, RoundTripsEveryBit) {
     std::vector<float> back;
     ASSERT_TRUE(telemetry::f32_unbase64(telemetry::f32_base64(part), &back)) << n;
     ASSERT_EQ(back.size(), part.size());
-    EXPECT_EQ(std::memcmp(back.data(), part.data(), 4 * n), 0) << n;
+    if (n > 0) EXPECT_EQ(std::memcmp(back.data(), part.data(), 4 * n), 0) << n;  // (memcmp of no bytes may not take null)
   }
 }
 
