@@ -26,7 +26,9 @@ TEST(Base64, RoundTripsEveryBit) {
     std::vector<float> back;
     ASSERT_TRUE(telemetry::f32_unbase64(telemetry::f32_base64(part), &back)) << n;
     ASSERT_EQ(back.size(), part.size());
-    if (n > 0) EXPECT_EQ(std::memcmp(back.data(), part.data(), 4 * n), 0) << n;  // (memcmp of no bytes may not take null)
+    if (n > 0) {  // memcmp may not take a null pointer, even for no bytes
+      EXPECT_EQ(std::memcmp(back.data(), part.data(), 4 * n), 0) << n;
+    }
   }
 }
 
