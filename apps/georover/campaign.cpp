@@ -204,6 +204,9 @@ CampaignSpec load_campaign(const std::string& path) {
       m.name = r.text(t, "campaign.metric.", "name", &e, false);
       if (m.name.empty()) m.name = column_of(m.json);
       if (!valid_column(m.name)) r.fail(&e, "campaign.metric.name", "must be letters, digits and '_' (it names a column)");
+      for (const char* own : {"run", "seed", "pass", "status", "exit_code", "wall_s"})
+        if (m.name == own)
+          r.fail(&e, "campaign.metric.name", "'" + m.name + "' is a column of the table itself: give the metric a name, e.g. name = \"mission_" + m.name + "\"");
       for (const CampaignParameter& p : s.parameters)
         if (p.column == m.name) r.fail(&e, "campaign.metric.name", "'" + m.name + "' is a parameter's column");
       for (const CampaignMetric& q : s.metrics)

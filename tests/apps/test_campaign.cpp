@@ -178,6 +178,7 @@ TEST(Campaign, ABadSpecIsOneLineFileLineKeyAndExit2) {
       {head + "options = [\"--seed\", \"3\"]\n" + metric, ":5: campaign.options: --seed is the campaign's to set"},
       {head + metric + "[[campaign.rule]]\nmetric = \"nope\"\nmax = 1\n", ":8: campaign.rule.metric: 'nope' is not a [[campaign.metric]] name"},
       {"[campaign]\nname = \"x\"\ncommand = \"sim\"\nscenario = \"no_such_place\"\n" + metric, ":4: campaign.scenario: 'no_such_place' is neither"},
+      {head + "[[campaign.metric]]\njson = \"status\"\n", ":5: campaign.metric.name: 'status' is a column of the table itself"},
       {"[campaign\n", ":1: "},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
@@ -188,6 +189,11 @@ TEST(Campaign, ABadSpecIsOneLineFileLineKeyAndExit2) {
     EXPECT_EQ(r.err.rfind("georover campaign: " + p.string() + cases[i].expect, 0), 0u) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_TRUE(r.out.empty());
+  }
+  // Every shipped spec loads.
+  for (const auto& e : fs::directory_iterator(fs::path(GEOROVER_SOURCE_DIR) / "campaigns")) {
+    if (e.path().extension() != ".toml" || e.path().filename() == "climb.toml") continue;
+    EXPECT_NO_THROW(georover_cli::load_campaign(e.path().string())) << e.path();
   }
   const auto missing = georover_test::run_split("campaign " + (d / "none.toml").string());
   EXPECT_EQ(missing.exit_code, 2);
