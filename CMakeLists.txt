@@ -165,6 +165,13 @@ list(REMOVE_ITEM GEOROVER_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/georover/main.c
 add_library(georover_cli STATIC ${GEOROVER_APP_SOURCES} ${GEOROVER_VERSION_CPP})
 add_dependencies(georover_cli georover_version_info)
 target_link_libraries(georover_cli PUBLIC georover_analysis georover_nav georover_station CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `georover campaign --mpi` shards a campaign over OpenMPI ranks (Debian's openmpi-bin, libopenmpi-dev); only
+# apps/georover/campaign_mpi.cpp includes <mpi.h>, and MPI is initialised only under --mpi.
+find_package(MPI REQUIRED COMPONENTS C)
+target_link_libraries(georover_cli PRIVATE MPI::MPI_C)
+# The C API from C++ (OpenMPI's deprecated C++ bindings are not wanted and not linked).
+set_source_files_properties(${PROJECT_SOURCE_DIR}/apps/georover/campaign_mpi.cpp PROPERTIES
+                            COMPILE_DEFINITIONS "OMPI_SKIP_MPICXX=1;MPICH_SKIP_MPICXX=1")
 if(TARGET georover_hil)
   target_link_libraries(georover_cli PUBLIC georover_hil)
   target_compile_definitions(georover_cli PUBLIC GEOROVER_HAVE_HIL=1)

@@ -25,6 +25,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/georover/campaign.h"
+#include "apps/georover/campaign_mpi.h"
+#include "apps/georover/campaign_summary.h"
 #include "apps/georover/commands.h"
 #include "apps/georover/options.h"
 #include "apps/georover/progress.h"
@@ -42,6 +44,7 @@ struct CampaignArgs {
   std::string out;
   int jobs = 0;
   bool json = false;
+  bool mpi = false;
 };
 
 // The campaign's table: created if missing, one committed row per finished run.
@@ -185,46 +188,94 @@ Child spawn_run(const std::string& exe, const CampaignSpec& s, const PlannedRun&
   return c;
 }
 
-}  // namespace
 
-void register_campaign(CLI::App& app, int* exit_code) {
-  auto a = std::make_shared<CampaignArgs>();
-  auto* cmd = app.add_subcommand("campaign",
-                                 "Run sim, navigate or mission over swept scenario parameters and seeds on every core: one "
-                                 "SQLite table and a CSV of runs x parameters x metrics, pass/fail by the spec's rules; "
-                                 "killed and restarted, it resumes");
-  cmd->add_option("spec", a->spec, "The campaign's TOML spec")->required();
-  cmd->add_option("--out", a->out, "Output folder (default campaign-out/<name>)");
-  add_integer(*cmd, "--jobs", &a->jobs, NumericSpec{1, 256, false, false, true, ""},
-              "Runs at a time (default: every core of this machine)");
-  cmd->add_flag("--json", a->json, "Print the summary as JSON");
-  cmd->callback([a, exit_code] {
-    const char* who = "georover campaign";
-    CampaignSpec s;
-    try {
-      s = load_campaign(a->spec);
-    } catch (const CampaignError& e) {
-      std::cerr << who << ": " << e.what() << "\n";
-      *exit_code = kExitBadInput;
-      return;
-    }
-    std::string base;
-    {
-      const std::string embedded = sim::embedded_scenario_text(s.scenario);
-      if (!embedded.empty() && !std::filesystem::exists(s.scenario)) {
-        base = embedded;
-      } else {
-        std::ifstream f(s.scenario);
-        std::stringstream t;
-        t << f.rdbuf();
-        base = t.str();
-      }
-    }
-    const std::vector<PlannedRun> plan = plan_campaign(s);
-    namespace fs = std::filesystem;
-    const std::string dir = a->out.empty() ? "campaign-out/" + s.name : a->out;
-    std::unique_ptr<CampaignDb> db;
-    std::map<int, std::pair<uint64_t, std::vector<double>>> done;
+// A finished run as it travels from its rank to rank 0.
+struct RunRecord {
+  int run = 0;
+  int rank = 0;  ///< the rank that ran it
+  std::vector<nlohmann::json> metrics;
+  bool pass = false;
+  std::string status;
+  int exit_code = 0;
+  double wall_s = 0;
+};
+
+std::string to_text(const RunRecord& r) {
+  return nlohmann::json{{"run", r.run}, {"rank", r.rank}, {"metrics", r.metrics}, {"pass", r.pass}, {"status", r.status}, {"exit_code", r.exit_code},
+                        {"wall_s", r.wall_s}}
+      .dump();
+}
+
+RunRecord from_text(const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text);
+  RunRecord r;
+  r.run = j.at("run").get<int>();
+  r.rank = j.at("rank").get<int>();
+  r.metrics = j.at("metrics").get<std::vector<nlohmann::json>>();
+  r.pass = j.at("pass").get<bool>();
+  r.status = j.at("status").get<std::string>();
+  r.exit_code = j.at("exit_code").get<int>();
+  r.wall_s = j.at("wall_s").get<double>();
+  return r;
+}
+
+// The record of a child that has ended (its output read to the end).
+RunRecord finish_child(Child& c, const CampaignSpec& s) {
+  ::close(c.fd);
+  int status = 0;
+  ::waitpid(c.pid, &status, 0);
+  RunRecord rec;
+  rec.run = c.run.index;
+  rec.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
+  rec.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  rec.status = "ok";
+  try {
+    const nlohmann::json j = nlohmann::json::parse(c.out);
+    for (const CampaignMetric& m : s.metrics) rec.metrics.push_back(json_at(j, m.json));
+    rec.pass = rec.exit_code == 0 && campaign_passes(s, rec.metrics);
+  } catch (const nlohmann::json::exception&) {
+    rec.metrics.assign(s.metrics.size(), nullptr);
+    rec.status = "failed";
+  }
+  if (rec.exit_code != 0 && rec.status == "ok") rec.status = "exit " + std::to_string(rec.exit_code);
+  // A run cut by Ctrl-C is not recorded: the restart runs it again.
+  if (WIFSIGNALED(status) && StopSignals::signal() != 0) rec.status.clear();
+  return rec;
+}
+
+std::string base_scenario_text(const CampaignSpec& s) {
+  const std::string embedded = sim::embedded_scenario_text(s.scenario);
+  if (!embedded.empty() && !std::filesystem::exists(s.scenario)) return embedded;
+  std::ifstream f(s.scenario);
+  std::stringstream t;
+  t << f.rdbuf();
+  return t.str();
+}
+
+std::string variant_path(const std::string& dir, int index, const char* ext) {
+  return (std::filesystem::path(dir) / "runs" / ("run_" + std::to_string(index) + ext)).string();
+}
+
+// The whole campaign; with `mpi`, this rank's share of it (rank 0 also gathers and writes everything).
+int run_campaign(const CampaignArgs& a, CampaignMpi* mpi) {
+  const char* who = "georover campaign";
+  const bool root = !mpi || mpi->rank() == 0;
+  const int ranks = mpi ? mpi->size() : 1;
+  namespace fs = std::filesystem;
+  CampaignSpec s;
+  try {
+    s = load_campaign(a.spec);  // every rank reads the spec (the same file on every host), all fail alike
+  } catch (const CampaignError& e) {
+    if (root) std::cerr << who << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const std::string base = base_scenario_text(s);
+  const std::vector<PlannedRun> plan = plan_campaign(s);
+  const std::string dir = a.out.empty() ? "campaign-out/" + s.name : a.out;
+  std::unique_ptr<CampaignDb> db;
+  std::vector<int> done_runs;
+  int setup = kExitOk;
+  if (root) {
     try {
       fs::create_directories(fs::path(dir) / "runs");
       // Every variant is checked before anything runs: a value its scenario refuses is the spec's error.
@@ -233,153 +284,202 @@ void register_campaign(CLI::App& app, int* exit_code) {
         try {
           (void)sim::load_scenario_text(text, s.scenario, fs::path(s.scenario).parent_path().string());
         } catch (const sim::ScenarioError& e) {
-          throw CampaignError(a->spec + ": run " + std::to_string(r.index) + " (seed " + std::to_string(r.seed) +
+          throw CampaignError(a.spec + ": run " + std::to_string(r.index) + " (seed " + std::to_string(r.seed) +
                               "): its scenario is refused: " + e.what());
         }
-        const std::string vp = (fs::path(dir) / "runs" / ("run_" + std::to_string(r.index) + ".toml")).string();
-        std::ofstream(vp) << text;
+        std::ofstream(variant_path(dir, r.index, ".toml")) << text;
         if (r.index > 2000) break;  // a long plan: the first 2000 checked, the rest written as they run
       }
       db = std::make_unique<CampaignDb>((fs::path(dir) / "campaign.sqlite").string(), s);
-      done = db->done();
-      for (const auto& [i, sv] : done)
+      for (const auto& [i, sv] : db->done()) {
         if (i >= int(plan.size()) || plan[size_t(i)].seed != sv.first || plan[size_t(i)].values != sv.second)
           throw std::runtime_error(dir + "/campaign.sqlite: run " + std::to_string(i) +
                                    " was made by another version of this spec: use another --out, or delete it");
+        done_runs.push_back(i);
+      }
     } catch (const CampaignError& e) {
       std::cerr << who << ": " << e.what() << "\n";
-      *exit_code = kExitBadInput;
-      return;
+      setup = kExitBadInput;
     } catch (const std::exception& e) {
       std::cerr << who << ": " << e.what() << "\n";
-      *exit_code = kExitFailure;
+      setup = kExitFailure;
+    }
+  }
+  if (mpi) {
+    mpi->broadcast(&setup);
+    if (setup == kExitOk) mpi->broadcast(&done_runs);
+  }
+  if (setup != kExitOk) return setup;
+  if (!root) {
+    std::error_code ec;
+    fs::create_directories(fs::path(dir) / "runs", ec);  // on another host: its own copy of the variants
+    if (ec) {
+      std::cerr << who << " (rank " << mpi->rank() << "): " << dir << "/runs: " << ec.message() << "\n";
+      mpi->abort(kExitFailure);
+    }
+  }
+  // Under MPI a rank is one slot: one run at a time unless --jobs says otherwise.
+  const int jobs = a.jobs > 0 ? a.jobs : mpi ? 1 : int(std::max(1u, std::thread::hardware_concurrency()));
+  const std::string exe = fs::read_symlink("/proc/self/exe").string();
+  const std::set<int> done(done_runs.begin(), done_runs.end());
+  std::vector<PlannedRun> todo, mine;
+  for (const PlannedRun& r : plan)
+    if (!done.count(r.index)) todo.push_back(r);
+  for (size_t k = 0; k < todo.size(); ++k)
+    if (int(k % size_t(ranks)) == (mpi ? mpi->rank() : 0)) mine.push_back(todo[k]);
+  const bool tty = root && isatty(STDERR_FILENO) && !a.json;
+  ProgressBar bar(tty ? stderr : nullptr);
+  const StopSignals stop_signals;
+  std::vector<Child> running;
+  size_t next = 0, finished = 0, failed = 0;
+  std::vector<int> by_rank(size_t(ranks), 0);
+  std::string io_error;
+  const auto record = [&](const RunRecord& rec) {
+    if (rec.status.empty()) return;  // interrupted
+    if (rec.rank >= 0 && rec.rank < ranks) ++by_rank[size_t(rec.rank)];
+    db->insert(plan[size_t(rec.run)], rec.metrics, rec.pass, rec.status, rec.exit_code, rec.wall_s);
+    ++finished;
+    failed += rec.status != "ok";
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((next < mine.size() || !running.empty() || (root && mpi && mpi->done_ranks() < ranks - 1)) && io_error.empty()) {
+    while (StopSignals::signal() == 0 && next < mine.size() && int(running.size()) < jobs) {
+      const PlannedRun& r = mine[next++];
+      const std::string vp = variant_path(dir, r.index, ".toml");
+      if (!fs::exists(vp)) std::ofstream(vp) << campaign_variant(base, s, r);
+      try {
+        running.push_back(spawn_run(exe, s, r, vp, variant_path(dir, r.index, ".err")));
+      } catch (const std::exception& e) {
+        io_error = e.what();
+        break;
+      }
+    }
+    if (StopSignals::signal() != 0) next = mine.size();  // start nothing more
+    std::vector<pollfd> pf;
+    for (const Child& c : running) pf.push_back({c.fd, POLLIN, 0});
+    if (pf.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(20));  // rank 0 waiting for the others
+    else ::poll(pf.data(), pf.size(), mpi ? 20 : 200);
+    for (size_t i = 0; i < running.size();) {
+      Child& c = running[i];
+      char buf[65536];
+      ssize_t n = 0;
+      if (pf[i].revents & (POLLIN | POLLHUP)) n = ::read(c.fd, buf, sizeof buf);
+      if (n > 0) {
+        c.out.append(buf, size_t(n));
+        ++i;
+        continue;
+      }
+      if (n < 0 || !(pf[i].revents & (POLLIN | POLLHUP))) {
+        ++i;
+        continue;
+      }
+      RunRecord rec = finish_child(c, s);  // end of its output: the run is over
+      rec.rank = mpi ? mpi->rank() : 0;
+      try {
+        if (root) record(rec);
+        else if (!rec.status.empty()) mpi->send_record(to_text(rec));
+      } catch (const std::exception& e) {
+        io_error = e.what();
+      }
+      running.erase(running.begin() + long(i));
+      pf.erase(pf.begin() + long(i));
+    }
+    if (root && mpi) {
+      try {
+        while (const std::optional<std::string> t = mpi->poll_record()) record(from_text(*t));
+      } catch (const std::exception& e) {
+        io_error = e.what();
+      }
+    }
+    if (tty) bar.update(double(finished), double(todo.size()));
+  }
+  if (tty) bar.finish(double(finished));
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!io_error.empty()) {
+    for (Child& c : running) ::kill(c.pid, SIGTERM);
+    std::cerr << who << (root ? "" : " (rank " + std::to_string(mpi->rank()) + ")") << ": " << io_error << "\n";
+    if (mpi) mpi->abort(kExitFailure);
+    return kExitFailure;
+  }
+  const int sig = StopSignals::signal();
+  if (!root) {
+    mpi->send_done();
+    return sig ? 128 + sig : kExitOk;
+  }
+  // The CSV, the HTML summary and the printed summary, from the table (resumed runs included).
+  const auto [cols, rows] = db->rows();
+  const CampaignSummary sum = summarise_campaign(s, cols, rows);
+  try {
+    telemetry::CsvWriter csv((fs::path(dir) / "runs.csv").string(), cols);
+    for (const auto& r : rows) csv.row_text(r);
+    csv.close();
+    const std::string html_path = (fs::path(dir) / "summary.html").string();
+    std::ofstream html(html_path);
+    html << campaign_summary_html(s, sum);
+    if (!html.flush()) throw std::runtime_error(html_path + ": cannot write");
+  } catch (const std::exception& e) {
+    std::cerr << who << ": " << e.what() << "\n";
+    return kExitFailure;
+  }
+  nlohmann::json j;
+  j["campaign"] = s.name;
+  j["runs"] = plan.size();
+  j["done"] = rows.size();
+  j["resumed_from"] = done.size();
+  j["ran_now"] = finished;
+  j["failed"] = failed;
+  j["passed"] = sum.passed;
+  j["success_rate"] = rows.empty() ? nlohmann::json(nullptr) : nlohmann::json(sum.rate);
+  j["success_rate_95ci"] = {sum.rate_lo, sum.rate_hi};
+  j["jobs"] = jobs;
+  j["ranks"] = ranks;
+  j["ran_by_rank"] = by_rank;
+  j["wall_s"] = wall_s;
+  j["runs_per_hour"] = finished > 0 ? 3600.0 * double(finished) / wall_s : 0.0;
+  j["files"] = {dir + "/campaign.sqlite", dir + "/runs.csv", dir + "/summary.html"};
+  j["interrupted"] = sig != 0;
+  if (a.json) {
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("campaign %s: %zu of %zu runs done (%zu resumed, %zu now on %d rank%s x %d jobs in %.1f s, %zu failed to run)\n",
+                s.name.c_str(), rows.size(), plan.size(), done.size(), finished, ranks, ranks == 1 ? "" : "s", jobs, wall_s, failed);
+    std::printf("  passed %d of %zu: %.1f %% (95 %% CI %.1f–%.1f %%)\n", sum.passed, rows.size(), 100 * sum.rate, 100 * sum.rate_lo,
+                100 * sum.rate_hi);
+    std::printf("  table %s/campaign.sqlite (%s), %s/runs.csv, %s/summary.html\n", dir.c_str(), s.name.c_str(), dir.c_str(), dir.c_str());
+  }
+  return sig ? 128 + sig : kExitOk;
+}
+
+}  // namespace
+
+void register_campaign(CLI::App& app, int* exit_code) {
+  auto a = std::make_shared<CampaignArgs>();
+  auto* cmd = app.add_subcommand("campaign",
+                                 "Run sim, navigate or mission over swept scenario parameters and seeds on every core (or on "
+                                 "every rank of `mpirun … --mpi`): one SQLite table, a CSV of runs x parameters x metrics "
+                                 "and an HTML summary with plots and confidence intervals; killed and restarted, it resumes");
+  cmd->add_option("spec", a->spec, "The campaign's TOML spec")->required();
+  cmd->add_option("--out", a->out, "Output folder (default campaign-out/<name>)");
+  add_integer(*cmd, "--jobs", &a->jobs, NumericSpec{1, 256, false, false, true, ""},
+              "Runs at a time (default: every core of this machine; 1 per rank with --mpi)");
+  cmd->add_flag("--json", a->json, "Print the summary as JSON");
+  cmd->add_flag("--mpi", a->mpi,
+                "Under mpirun (OpenMPI): the runs are sharded by rank, rank 0 gathers them into the table and writes "
+                "the outputs (the spec and scenario must be at the same path on every host)");
+  cmd->callback([a, exit_code] {
+    if (!a->mpi) {
+      *exit_code = run_campaign(*a, nullptr);
       return;
     }
-    const int jobs = a->jobs > 0 ? a->jobs : int(std::max(1u, std::thread::hardware_concurrency()));
-    const std::string exe = fs::read_symlink("/proc/self/exe").string();
-    std::vector<PlannedRun> todo;
-    for (const PlannedRun& r : plan)
-      if (!done.count(r.index)) todo.push_back(r);
-    const bool tty = isatty(STDERR_FILENO) && !a->json;
-    ProgressBar bar(tty ? stderr : nullptr);
-    const StopSignals stop_signals;
-    std::vector<Child> running;
-    size_t next = 0, finished = 0, failed = 0;
-    std::string io_error;
-    const auto t0 = std::chrono::steady_clock::now();
-    while ((next < todo.size() || !running.empty()) && io_error.empty()) {
-      while (StopSignals::signal() == 0 && next < todo.size() && int(running.size()) < jobs) {
-        const PlannedRun& r = todo[next++];
-        const std::string vp = (fs::path(dir) / "runs" / ("run_" + std::to_string(r.index) + ".toml")).string();
-        if (!fs::exists(vp)) std::ofstream(vp) << campaign_variant(base, s, r);
-        try {
-          running.push_back(spawn_run(exe, s, r, vp, (fs::path(dir) / "runs" / ("run_" + std::to_string(r.index) + ".err")).string()));
-        } catch (const std::exception& e) {
-          io_error = e.what();
-          break;
-        }
-      }
-      if (running.empty()) break;
-      std::vector<pollfd> pf;
-      for (const Child& c : running) pf.push_back({c.fd, POLLIN, 0});
-      ::poll(pf.data(), pf.size(), 200);
-      for (size_t i = 0; i < running.size();) {
-        Child& c = running[i];
-        char buf[65536];
-        ssize_t n = 0;
-        if (pf[i].revents & (POLLIN | POLLHUP)) n = ::read(c.fd, buf, sizeof buf);
-        if (n > 0) {
-          c.out.append(buf, size_t(n));
-          ++i;
-          continue;
-        }
-        if (n < 0 || !(pf[i].revents & (POLLIN | POLLHUP))) {
-          ++i;
-          continue;
-        }
-        // End of its output: the run is over.
-        ::close(c.fd);
-        int status = 0;
-        ::waitpid(c.pid, &status, 0);
-        const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - c.start).count();
-        const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        std::vector<nlohmann::json> metrics;
-        std::string st = "ok";
-        bool pass = false;
-        try {
-          const nlohmann::json j = nlohmann::json::parse(c.out);
-          for (const CampaignMetric& m : s.metrics) metrics.push_back(json_at(j, m.json));
-          pass = code == 0 && campaign_passes(s, metrics);
-        } catch (const nlohmann::json::exception&) {
-          metrics.assign(s.metrics.size(), nullptr);
-          st = "failed";
-        }
-        if (code != 0 && st == "ok") st = "exit " + std::to_string(code);
-        const bool interrupted = WIFSIGNALED(status) && StopSignals::signal() != 0;
-        if (!interrupted) {  // a run cut by Ctrl-C is not recorded: the restart runs it again
-          try {
-            db->insert(c.run, metrics, pass, st, code, wall);
-          } catch (const std::exception& e) {
-            io_error = e.what();
-          }
-          ++finished;
-          failed += st != "ok";
-        }
-        running.erase(running.begin() + long(i));
-        pf.erase(pf.begin() + long(i));
-      }
-      if (tty) bar.update(double(finished), double(todo.size()));
-      if (StopSignals::signal() != 0 && next < todo.size()) next = todo.size();  // start nothing more
-    }
-    if (tty) bar.finish(double(finished));
-    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (!io_error.empty()) {
-      for (Child& c : running) ::kill(c.pid, SIGTERM);
-      std::cerr << who << ": " << io_error << "\n";
-      *exit_code = kExitFailure;
-      return;
-    }
-    // The CSV and the summary, from the table (resumed runs included).
-    const auto [cols, rows] = db->rows();
+    std::unique_ptr<CampaignMpi> mpi;
     try {
-      telemetry::CsvWriter csv((fs::path(dir) / "runs.csv").string(), cols);
-      for (const auto& r : rows) csv.row_text(r);
-      csv.close();
+      mpi = std::make_unique<CampaignMpi>();
     } catch (const std::exception& e) {
-      std::cerr << who << ": " << e.what() << "\n";
+      std::cerr << "georover campaign: --mpi: " << e.what() << "\n";
       *exit_code = kExitFailure;
       return;
     }
-    int passed = 0;
-    const size_t pass_col = size_t(std::find(cols.begin(), cols.end(), "pass") - cols.begin());
-    for (const auto& r : rows) passed += r[pass_col] == "1";
-    const auto ci = wilson_interval(passed, int(rows.size()));
-    nlohmann::json j;
-    j["campaign"] = s.name;
-    j["runs"] = plan.size();
-    j["done"] = rows.size();
-    j["resumed_from"] = done.size();
-    j["ran_now"] = finished;
-    j["failed"] = failed;
-    j["passed"] = passed;
-    j["success_rate"] = rows.empty() ? nlohmann::json(nullptr) : nlohmann::json(double(passed) / double(rows.size()));
-    j["success_rate_95ci"] = {ci.first, ci.second};
-    j["jobs"] = jobs;
-    j["wall_s"] = wall_s;
-    j["runs_per_hour"] = finished > 0 ? 3600.0 * double(finished) / wall_s : 0.0;
-    j["files"] = {dir + "/campaign.sqlite", dir + "/runs.csv"};
-    const int sig = StopSignals::signal();
-    j["interrupted"] = sig != 0;
-    if (a->json) {
-      std::cout << j.dump(2) << "\n";
-    } else {
-      std::printf("campaign %s: %zu of %zu runs done (%zu resumed, %zu now on %d jobs in %.1f s, %zu failed to run)\n", s.name.c_str(),
-                  rows.size(), plan.size(), done.size(), finished, jobs, wall_s, failed);
-      std::printf("  passed %d of %zu: %.1f %% (95 %% CI %.1f–%.1f %%)\n", passed, rows.size(),
-                  rows.empty() ? 0.0 : 100.0 * passed / double(rows.size()), 100 * ci.first, 100 * ci.second);
-      std::printf("  table %s/campaign.sqlite (%s), %s/runs.csv\n", dir.c_str(), s.name.c_str(), dir.c_str());
-    }
-    *exit_code = sig ? 128 + sig : kExitOk;
+    *exit_code = run_campaign(*a, mpi.get());
   });
 }
 

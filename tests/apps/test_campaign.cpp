@@ -20,6 +20,7 @@
 #include <toml++/toml.h>
 
 #include "apps/georover/campaign.h"
+#include "apps/georover/campaign_summary.h"
 #include "telemetry/sqlite_reader.h"
 #include "tests/support/cli_run.h"
 
@@ -198,6 +199,117 @@ TEST(Campaign, ABadSpecIsOneLineFileLineKeyAndExit2) {
   const auto missing = georover_test::run_split("campaign " + (d / "none.toml").string());
   EXPECT_EQ(missing.exit_code, 2);
   EXPECT_EQ(missing.err, "georover campaign: " + (d / "none.toml").string() + ": no such file\n");
+}
+
+// mpirun as Debian's openmpi-bin installs it, for two ranks on any machine (root allowed: CI runs as root).
+std::string mpirun_2() { return "mpirun --allow-run-as-root --oversubscribe -np 2 "; }
+
+TEST(Campaign, UnderMpiTwoRanksShareTheRunsAndRankZeroWritesTheLocalTable) {
+  if (!fs::exists(GEOROVER_CLI)) GTEST_SKIP() << "georover not built";
+  const fs::path d = fresh("mpi");
+  std::ofstream(d / "spec.toml") << kSpec;
+  const std::string sp = (d / "spec.toml").string();
+  const auto local = georover_test::run_split("campaign " + sp + " --jobs 2 --json --out " + (d / "local").string());
+  ASSERT_EQ(local.exit_code, 0) << local.err;
+  const auto mpi = georover_test::run_through_shell(mpirun_2() + GEOROVER_CLI + " campaign " + sp + " --mpi --json --out " +
+                                                    (d / "mpi").string() + " 2>" + (d / "mpi.err").string());
+  ASSERT_EQ(mpi.exit_code, 0) << mpi.out;
+  const nlohmann::json j = nlohmann::json::parse(mpi.out);  // rank 0 alone prints
+  EXPECT_EQ(j["ranks"], 2);
+  EXPECT_EQ(j["done"], 12);
+  EXPECT_EQ(j["ran_by_rank"], nlohmann::json::array({6, 6}));  // sharded: each rank ran half
+  EXPECT_EQ(table_without_wall(d / "local" / "runs.csv"), table_without_wall(d / "mpi" / "runs.csv"));
+  const auto cells = [](const fs::path& db) {
+    std::vector<std::string> out;  // every cell, exactly (numbers to 17 digits)
+    for (const auto& row : telemetry::SqliteReader(db.string())
+                               .query("SELECT run, seed, terrain_friction_coeff, robot_payload_kg, distance_m, yaw, pass, status FROM circle ORDER BY run")
+                               .rows)
+      for (const telemetry::SqliteCell& c : row) {
+        char b[40];
+        std::snprintf(b, sizeof b, "%.17g", c.number);
+        out.push_back(c.type == telemetry::SqliteCell::Type::kText ? c.text : c.type == telemetry::SqliteCell::Type::kNull ? "null" : b);
+      }
+    return out;
+  };
+  EXPECT_EQ(cells(d / "local" / "campaign.sqlite"), cells(d / "mpi" / "campaign.sqlite"));
+  EXPECT_TRUE(fs::exists(d / "mpi" / "summary.html"));
+  // Resumed under MPI: nothing left to run, the same table.
+  const auto again = georover_test::run_through_shell(mpirun_2() + GEOROVER_CLI + " campaign " + sp + " --mpi --json --out " +
+                                                      (d / "mpi").string() + " 2>/dev/null");
+  ASSERT_EQ(again.exit_code, 0);
+  const nlohmann::json k = nlohmann::json::parse(again.out);
+  EXPECT_EQ(k["resumed_from"], 12);
+  EXPECT_EQ(k["ran_now"], 0);
+  EXPECT_EQ(table_without_wall(d / "local" / "runs.csv"), table_without_wall(d / "mpi" / "runs.csv"));
+  // A bad spec under MPI: exit 2, and its line printed once (by rank 0), not once per rank.
+  std::ofstream(d / "bad.toml") << "[campaign]\nname = \"x\"\ncommand = \"fly\"\nscenario = \"flat_circle\"\n";
+  const auto bad = georover_test::run_through_shell(mpirun_2() + GEOROVER_CLI + " campaign " + (d / "bad.toml").string() +
+                                                    " --mpi 2>&1");
+  EXPECT_EQ(bad.exit_code, 2) << bad.out;
+  const std::string line = "georover campaign: " + (d / "bad.toml").string() + ":3: campaign.command:";
+  const size_t first = bad.out.find(line);
+  ASSERT_NE(first, std::string::npos) << bad.out;
+  EXPECT_EQ(bad.out.find(line, first + 1), std::string::npos) << bad.out;
+}
+
+// Tests that the summary's statistics are the hand values: per grid value the Wilson interval of its runs and
+// the mean with Student's t interval; a random parameter in equal bins; text metrics counted.
+TEST(Campaign, SummaryGroupsRunsByParameterWithIntervals) {
+  const fs::path d = fresh("summary");
+  std::ofstream(d / "spec.toml") << kSpec;
+  const georover_cli::CampaignSpec s = georover_cli::load_campaign((d / "spec.toml").string());
+  const std::vector<std::string> cols = {"run", "seed", "terrain_friction_coeff", "robot_payload_kg", "distance_m", "yaw", "pass", "status", "exit_code", "wall_s"};
+  // μ 0.3: distances 3, 4, 5 (two pass); μ 0.9: 6, 6, and one run that failed to run (no metrics).
+  const std::vector<std::vector<std::string>> rows = {
+      {"0", "1", "0.3", "0", "3", "a", "0", "ok", "0", "1"},   {"1", "2", "0.3", "1.5", "4", "a", "1", "ok", "0", "1"},
+      {"2", "1", "0.3", "3", "5", "b", "1", "ok", "0", "1"},   {"3", "2", "0.9", "0", "6", "1", "1", "ok", "0", "1"},
+      {"4", "1", "0.9", "1.5", "6", "1", "1", "ok", "0", "1"}, {"5", "2", "0.9", "3", "", "", "0", "failed", "1", "1"}};
+  const georover_cli::CampaignSummary sum = georover_cli::summarise_campaign(s, cols, rows);
+  EXPECT_EQ(sum.runs, 6);
+  EXPECT_EQ(sum.passed, 4);
+  ASSERT_EQ(sum.parameters.size(), 2u);
+  const auto& mu = sum.parameters[0];
+  ASSERT_EQ(mu.groups.size(), 2u);
+  EXPECT_EQ(mu.groups[0].value, 0.3);
+  EXPECT_EQ(mu.groups[0].runs, 3);
+  EXPECT_EQ(mu.groups[0].passed, 2);
+  EXPECT_EQ(mu.groups[0].rate_lo, georover_cli::wilson_interval(2, 3).first);
+  // distances 3, 4, 5: mean 4, s = 1, half-width t(2) · 1/√3 = 4.303 · 0.57735 = 2.4843.
+  EXPECT_DOUBLE_EQ(mu.groups[0].metrics[0].mean, 4.0);
+  EXPECT_NEAR(mu.groups[0].metrics[0].ci_hi, 6.4843, 1e-3);
+  EXPECT_NEAR(mu.groups[0].metrics[0].ci_lo, 1.5157, 1e-3);
+  EXPECT_EQ(mu.groups[1].runs, 3);
+  EXPECT_EQ(mu.groups[1].metrics[0].n, 2);  // the run that failed has no distance
+  EXPECT_DOUBLE_EQ(mu.groups[1].metrics[0].ci_lo, 6.0);
+  const auto& payload = sum.parameters[1];
+  ASSERT_EQ(payload.groups.size(), 3u);
+  EXPECT_EQ(payload.groups[2].runs, 2);
+  EXPECT_EQ(payload.groups[2].passed, 1);
+  // yaw has text in it: not numeric, counted.
+  EXPECT_TRUE(sum.numeric[0]);
+  EXPECT_FALSE(sum.numeric[1]);
+  ASSERT_EQ(sum.text.size(), 1u);
+  EXPECT_EQ(sum.text[0].counts[0], (std::pair<std::string, int>{"a", 2}));
+  EXPECT_NEAR(georover_cli::student_t95(1), 12.706, 1e-3);
+  EXPECT_NEAR(georover_cli::student_t95(60), 2.000, 2e-3);   // exact 2.0003
+  EXPECT_NEAR(georover_cli::student_t95(120), 1.980, 2e-3);  // exact 1.9799
+  // A random parameter: √n bins (n = 16: 4) of equal width over [min, max].
+  std::string rnd = "[campaign]\nname = \"r\"\ncommand = \"sim\"\nscenario = \"flat_circle\"\nrandom_count = 16\n"
+                    "[[campaign.parameter]]\nkey = \"robot.payload_kg\"\nmin = 0.0\nmax = 4.0\nrandom = true\n"
+                    "[[campaign.metric]]\njson = \"distance_m\"\n";
+  std::ofstream(d / "random.toml") << rnd;
+  const georover_cli::CampaignSpec r = georover_cli::load_campaign((d / "random.toml").string());
+  std::vector<std::vector<std::string>> rrows;
+  for (int i = 0; i < 16; ++i) rrows.push_back({std::to_string(i), "1", std::to_string(0.25 * i + 0.1), std::to_string(i), i % 2 ? "1" : "0", "ok", "0", "1"});
+  const auto rs = georover_cli::summarise_campaign(r, {"run", "seed", "robot_payload_kg", "distance_m", "pass", "status", "exit_code", "wall_s"}, rrows);
+  ASSERT_EQ(rs.parameters[0].groups.size(), 4u);
+  EXPECT_TRUE(rs.parameters[0].binned);
+  for (const auto& g : rs.parameters[0].groups) EXPECT_EQ(g.runs, 4);
+  EXPECT_DOUBLE_EQ(rs.parameters[0].groups[1].lo, 1.0);
+  EXPECT_DOUBLE_EQ(rs.parameters[0].groups[1].metrics[0].mean, 5.5);  // runs 4..7
+  const std::string html = georover_cli::campaign_summary_html(s, sum);
+  EXPECT_NE(html.find("Passed <b>4 of 6</b>"), std::string::npos);
+  EXPECT_EQ(html.find("<script src="), std::string::npos);  // self-contained
 }
 
 TEST(Campaign, WilsonIntervalAgainstHandValues) {
