@@ -71,6 +71,10 @@ nlohmann::json sim_summary_json(const sim::RunSummary& s) {
   j["steps"] = s.steps;
   j["final_pose"] = {{"x_m", s.final_x_m}, {"y_m", s.final_y_m}, {"yaw_rad", s.final_yaw_rad}};
   j["distance_m"] = s.distance_m;
+  const auto finite_or_null = [](double x) { return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr); };
+  j["turn"] = {{"radius_m", finite_or_null(s.turn_radius_m)},
+               {"fit_rms_m", finite_or_null(s.turn_fit_rms_m)},
+               {"yaw_rate_radps", finite_or_null(s.turn_yaw_rate_radps)}};
   j["max_tilt_deg"] = s.max_tilt_deg;
   j["min_stability_margin_nm"] = s.min_stability_margin_nm;
   j["tipped_over"] = s.tipped_over;

@@ -1,5 +1,9 @@
 #include "sim/run/simulation_impl.h"
 
+#include <cmath>
+
+#include "sim/vehicle/turn.h"
+
 #include <chrono>
 
 namespace sim {
@@ -110,6 +114,18 @@ void Simulation::Impl::finish() {
   sum.final_soc = v.soc;
   sum.geiger_pulses = geiger_total;
   sum.link_bytes_corrupted = link_bytes_corrupted;
+  // The steady turn of the second half (a quarter turn at least, or there is no circle to speak of).
+  size_t from = 0;
+  while (from < path_t.size() && path_t[from] < 0.5 * v.time_s) ++from;
+  if (path_t.size() - from >= 20 && std::fabs(path_yaw.back() - path_yaw[from]) >= M_PI / 2) {
+    const std::vector<double> x(path_x.begin() + long(from), path_x.end()), y(path_y.begin() + long(from), path_y.end());
+    const CircleFit c = fit_circle(x, y);
+    if (c.ok) {
+      sum.turn_radius_m = c.radius_m;
+      sum.turn_fit_rms_m = c.rms_m;
+      sum.turn_yaw_rate_radps = (path_yaw.back() - path_yaw[from]) / (path_t.back() - path_t[from]);
+    }
+  }
   if (board_monitor) {
     const companion::BoardLinkHealth& h = board_monitor->health();
     sum.board_telemetry = h.telemetry;

@@ -6,6 +6,7 @@
 #include <array>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,6 +58,12 @@ struct RunSummary {
   uint64_t board_seismic_triggers = 0;
   /// Bytes the serial line corrupted (both ways; [controller] byte_error_rate).
   uint64_t link_bytes_corrupted = 0;
+  /// The steady turn of the second half of the run: the radius of a circle fitted to the chassis-centre path
+  /// (sim::fit_circle on samples every 20 ms), the fit's RMS residual (m; small when the rover holds one circle)
+  /// and the mean yaw rate (rad/s) over that half. NaN when the rover turned by less than 90° in it.
+  double turn_radius_m = std::numeric_limits<double>::quiet_NaN();
+  double turn_fit_rms_m = std::numeric_limits<double>::quiet_NaN();
+  double turn_yaw_rate_radps = std::numeric_limits<double>::quiet_NaN();
   /// The run ended before its duration because RunOptions::stop_requested returned true; the other
   /// fields cover the steps that ran.
   bool stopped_early = false;

@@ -59,6 +59,11 @@ struct Simulation::Impl : public RoverBoard {
   uint64_t log_every = 1, steps_since_log = 0;
   uint64_t geiger_total = 0;
   double prev_x = 0, prev_y = 0;
+  // The chassis path for the summary's steady-turn fit: every path_period_s (doubled, and the samples thinned,
+  // whenever kMaxPathSamples are held, so a run of any length keeps a bounded, evenly spaced path).
+  static constexpr size_t kMaxPathSamples = 100000;
+  double path_period_s = 0.02, next_path_s = 0;
+  std::vector<double> path_t, path_x, path_y, path_yaw;
   FaultFlags prev_faults[9] = {};
 
   // --- controller in the loop (null / unused in the scripted mode)

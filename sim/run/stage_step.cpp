@@ -59,6 +59,17 @@ void Simulation::Impl::step(SimObserver* obs) {
   ++sum.steps;
   sum.distance_m += std::hypot(v.x_m - prev_x, v.y_m - prev_y);
   prev_x = v.x_m, prev_y = v.y_m;
+  if (v.time_s >= next_path_s) {
+    if (path_t.size() >= kMaxPathSamples) {
+      for (std::vector<double>* p : {&path_t, &path_x, &path_y, &path_yaw}) {
+        for (size_t i = 0; 2 * i < p->size(); ++i) (*p)[i] = (*p)[2 * i];
+        p->resize((p->size() + 1) / 2);
+      }
+      path_period_s *= 2;
+    }
+    path_t.push_back(v.time_s), path_x.push_back(v.x_m), path_y.push_back(v.y_m), path_yaw.push_back(v.yaw_rad);
+    next_path_s = v.time_s + path_period_s - 0.5 * sc.step_s;
+  }
   const double tilt = std::acos(std::fmin(1.0, std::cos(roll_rad(v)) * std::cos(pitch_rad(v)))) * 180.0 / M_PI;
   sum.max_tilt_deg = std::fmax(sum.max_tilt_deg, tilt);
   sum.min_stability_margin_nm = std::fmin(sum.min_stability_margin_nm, v.stability_margin_nm);

@@ -193,7 +193,7 @@ TEST(Campaign, ABadSpecIsOneLineFileLineKeyAndExit2) {
   }
   // Every shipped spec loads.
   for (const auto& e : fs::directory_iterator(fs::path(GEOROVER_SOURCE_DIR) / "campaigns")) {
-    if (e.path().extension() != ".toml" || e.path().filename() == "climb.toml") continue;
+    if (e.path().extension() != ".toml" || !toml::parse_file(e.path().string()).contains("campaign")) continue;  // a base scenario
     EXPECT_NO_THROW(georover_cli::load_campaign(e.path().string())) << e.path();
   }
   const auto missing = georover_test::run_split("campaign " + (d / "none.toml").string());
@@ -201,8 +201,10 @@ TEST(Campaign, ABadSpecIsOneLineFileLineKeyAndExit2) {
   EXPECT_EQ(missing.err, "georover campaign: " + (d / "none.toml").string() + ": no such file\n");
 }
 
-// mpirun as Debian's openmpi-bin installs it, for two ranks on any machine (root allowed: CI runs as root).
-std::string mpirun_2() { return "mpirun --allow-run-as-root --oversubscribe -np 2 "; }
+// mpirun as Debian's openmpi-bin installs it, for two ranks on any machine (root allowed: CI runs as root). Under
+// the ASan preset LeakSanitizer is off for the ranks: OpenMPI 4.1 leaves its own allocations (in libmpi and in
+// components it has unloaded) at MPI_Finalize; the campaign's code is leak-checked by the tests without MPI.
+std::string mpirun_2() { return "ASAN_OPTIONS=detect_leaks=0 mpirun --allow-run-as-root --oversubscribe -np 2 "; }
 
 TEST(Campaign, UnderMpiTwoRanksShareTheRunsAndRankZeroWritesTheLocalTable) {
   if (!fs::exists(GEOROVER_CLI)) GTEST_SKIP() << "georover not built";

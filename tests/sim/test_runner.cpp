@@ -1,5 +1,6 @@
 // Tests of sim/runner: determinism, the pipeline's outputs, collisions, and the recorded columns.
 #include "sim/run/runner.h"
+#include "sim/vehicle/turn.h"
 
 #include <gtest/gtest.h>
 
@@ -84,6 +85,24 @@ TEST(Runner, FlatCircleTurnsWiderThanKinematics) {
   EXPECT_GT(diameter / 2, 1.32 * 1.3);  // skid-steer χ > 1.3
   EXPECT_LT(diameter / 2, 1.32 * 2.0);
   EXPECT_GT(c.scans.size(), 600u);      // ~28 scanner loops per second
+}
+
+// Tests that the summary's steady turn is the circle measure_turn fits to the same drive (flat_circle: 2.16 m,
+// docs/vehicle-model.md §6), with a tiny residual and the yaw rate v/R; a straight drive has no turn (NaN).
+TEST(Runner, SummaryFitsTheSteadyTurnOfTheSecondHalf) {
+  const sim::Scenario s = sim::load_scenario("flat_circle");  // 25 s at 10 / 12 rad/s
+  const sim::RunSummary r = sim::run_scenario(s, {}, nullptr);
+  const sim::TurnMeasurement m = sim::measure_turn(s.vehicle, *s.ground, 10.0, 12.0, 12.5, 12.5);
+  EXPECT_NEAR(r.turn_radius_m, m.radius_m, 0.01 * m.radius_m);
+  EXPECT_NEAR(r.turn_radius_m, 2.16, 0.03);
+  EXPECT_LT(r.turn_fit_rms_m, 0.005);
+  EXPECT_NEAR(r.turn_yaw_rate_radps, m.omega_radps, 0.01 * m.omega_radps);
+  const sim::Scenario straight = sim::load_scenario_text(
+      "[scenario]\nname = \"straight\"\nduration_s = 10\n[terrain]\ntype = \"plane\"\n"
+      "[[drive]]\nduration_s = 10\nomega_left_radps = 8\nomega_right_radps = 8\n", "straight.toml");
+  const sim::RunSummary q = sim::run_scenario(straight, {}, nullptr);
+  EXPECT_TRUE(std::isnan(q.turn_radius_m));
+  EXPECT_TRUE(std::isnan(q.turn_yaw_rate_radps));
 }
 
 // Tests that driving into a wall is one collision, the robot does not pass through it.
