@@ -53,9 +53,68 @@ struct Reader {
 };
 
 std::string column_of(const std::string& key) {
-  std::string c = key;
-  std::replace(c.begin(), c.end(), '.', '_');
+  std::string c;
+  for (char ch : key) {
+    if (ch == '.' || ch == '[') c += '_';
+    else if (ch != ']') c += ch;
+  }
   return c;
+}
+
+// One step of a dotted key: a table name, with the index of an array-of-tables element when given ("patch[1]").
+struct KeyPart {
+  std::string name;
+  long index = -1;
+};
+
+// "terrain.patch[1].friction_coeff" → parts; an empty vector when an index is malformed.
+std::vector<KeyPart> split_key(const std::string& key) {
+  std::vector<KeyPart> parts;
+  size_t from = 0;
+  while (from <= key.size()) {
+    const size_t dot = std::min(key.find('.', from), key.size());
+    const std::string part = key.substr(from, dot - from);
+    KeyPart kp;
+    const size_t br = part.find('[');
+    if (br == std::string::npos) {
+      kp.name = part;
+    } else {
+      if (part.back() != ']' || br + 2 > part.size() - 1) return {};
+      const std::string digits = part.substr(br + 1, part.size() - br - 2);
+      if (digits.empty() || digits.size() > 4 || !std::all_of(digits.begin(), digits.end(), ::isdigit)) return {};
+      kp.name = part.substr(0, br);
+      kp.index = std::stol(digits);
+    }
+    if (kp.name.empty()) return {};
+    parts.push_back(kp);
+    from = dot + 1;
+  }
+  return parts;
+}
+
+// The registry's key for a key with element indices: "obstacle[2].radius_m" is "obstacle[].radius_m".
+const sim::KeySpec* find_indexed_key(const std::string& key) {
+  const std::vector<KeyPart> parts = split_key(key);
+  if (parts.empty()) return nullptr;
+  std::string generic;
+  for (const KeyPart& p : parts) generic += (generic.empty() ? "" : ".") + p.name + (p.index >= 0 ? "[]" : "");
+  return sim::find_key(generic);
+}
+
+// Relative file references of a base scenario (heightmaps…) made absolute from its folder, so that a variant
+// written elsewhere finds them.
+void absolute_paths(toml::table& t, const std::string& prefix, const std::filesystem::path& base_dir) {
+  for (auto&& [k, v] : t) {
+    const std::string full = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (toml::table* sub = v.as_table()) {
+      absolute_paths(*sub, full, base_dir);
+    } else if (toml::array* a = v.as_array(); a && a->is_array_of_tables()) {
+      for (toml::node& e : *a) absolute_paths(*e.as_table(), full + "[]", base_dir);
+    } else if (const sim::KeySpec* spec = sim::find_key(full); spec && spec->kind == sim::KeyKind::kPath && v.is_string()) {
+      const std::filesystem::path f(*v.value<std::string>());
+      if (f.is_relative()) *v.as_string() = (base_dir / f).lexically_normal().string();
+    }
+  }
 }
 
 bool valid_column(const std::string& c) {
@@ -128,12 +187,14 @@ CampaignSpec load_campaign(const std::string& path) {
       r.only(t, w, {"key", "values", "min", "max", "count", "random"});
       CampaignParameter p;
       p.key = r.text(t, w, "key", &e, true);
-      const sim::KeySpec* k = sim::find_key(p.key);
+      p.line = int(t.get("key")->source().begin.line);
+      if (p.key.find("[]") != std::string::npos && sim::find_key(p.key))
+        r.fail(t.get("key"), w + "key", "'" + p.key + "' is inside an array of tables: say which element, e.g. obstacle[0].radius_m");
+      const sim::KeySpec* k = find_indexed_key(p.key);
       if (!k) r.fail(t.get("key"), w + "key", "'" + p.key + "' is not a scenario key (`georover scenario keys` lists them)");
       if (k->kind != sim::KeyKind::kNumber && k->kind != sim::KeyKind::kInteger)
         r.fail(t.get("key"), w + "key", "'" + p.key + "' is not a number (only numeric keys are swept)");
-      if (p.key.find("[]") != std::string::npos)
-        r.fail(t.get("key"), w + "key", "'" + p.key + "' is inside an array of tables ([[...]]): not swept yet");
+
       const bool integer = k->kind == sim::KeyKind::kInteger;
       const auto in_range = [&](double v, const toml::node* at, const char* what) {
         if (v < k->min || v > k->max || (integer && v != std::floor(v))) {
@@ -256,7 +317,7 @@ std::vector<PlannedRun> plan_campaign(const CampaignSpec& s) {
       for (const CampaignParameter& p : s.parameters) {
         const double u = double(rng() >> 11) * 0x1.0p-53;  // [0, 1): the same on every platform
         double x = p.min + (p.max - p.min) * u;
-        const sim::KeySpec* k = sim::find_key(p.key);
+        const sim::KeySpec* k = find_indexed_key(p.key);
         if (k && k->kind == sim::KeyKind::kInteger) x = std::round(x);
         v.push_back(x);
       }
@@ -283,18 +344,31 @@ std::vector<PlannedRun> plan_campaign(const CampaignSpec& s) {
 
 std::string campaign_variant(const std::string& base_text, const CampaignSpec& s, const PlannedRun& run) {
   toml::table t = toml::parse(base_text);
+  if (std::filesystem::exists(s.scenario))  // a file (not an embedded scenario): its relative references
+    absolute_paths(t, "", std::filesystem::absolute(s.scenario).parent_path());
   for (size_t i = 0; i < s.parameters.size(); ++i) {
     const std::string& key = s.parameters[i].key;
+    const std::vector<KeyPart> parts = split_key(key);
     toml::table* cur = &t;
-    size_t from = 0;
-    for (size_t dot = key.find('.'); dot != std::string::npos; from = dot + 1, dot = key.find('.', from)) {
-      const std::string part = key.substr(from, dot - from);
-      if (!cur->contains(part)) cur->insert(part, toml::table{});
-      cur = (*cur)[part].as_table();
-      if (!cur) throw CampaignError(s.path + ": " + key + ": the base scenario's '" + part + "' is not a table");
+    for (size_t j = 0; j + 1 < parts.size(); ++j) {
+      const KeyPart& part = parts[j];
+      if (part.index < 0) {
+        if (!cur->contains(part.name)) cur->insert(part.name, toml::table{});
+        cur = (*cur)[part.name].as_table();
+        if (!cur)
+          throw CampaignError(s.path + ":" + std::to_string(s.parameters[i].line) + ": campaign.parameter.key: " + key +
+                              ": the base scenario's '" + part.name + "' is not a table");
+      } else {
+        toml::array* a = (*cur)[part.name].as_array();
+        if (!a || size_t(part.index) >= a->size() || !(*a)[size_t(part.index)].is_table())
+          throw CampaignError(s.path + ":" + std::to_string(s.parameters[i].line) + ": campaign.parameter.key: " + key +
+                              ": the base scenario has no " + part.name + "[" + std::to_string(part.index) + "] (it has " +
+                              std::to_string(a ? a->size() : 0) + ", counted from 0)");
+        cur = (*a)[size_t(part.index)].as_table();
+      }
     }
-    const std::string leaf = key.substr(from);
-    const sim::KeySpec* k = sim::find_key(key);
+    const std::string& leaf = parts.back().name;
+    const sim::KeySpec* k = find_indexed_key(key);
     if (k && k->kind == sim::KeyKind::kInteger)
       cur->insert_or_assign(leaf, int64_t(std::llround(run.values[i])));
     else

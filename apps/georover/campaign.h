@@ -21,12 +21,15 @@ class CampaignError : public std::runtime_error {
 };
 
 struct CampaignParameter {
-  std::string key;            ///< a numeric scenario key, e.g. "terrain.friction_coeff"
+  /// A numeric scenario key, e.g. "terrain.friction_coeff", or one of an array-of-tables element, with its index
+  /// counted from 0: "terrain.patch[0].friction_coeff", "obstacle[2].radius_m".
+  std::string key;
   std::vector<double> values; ///< the grid's values (given, or min…max in count steps); empty when random
   bool random = false;        ///< uniform draws in [min, max]
   double min = 0, max = 0;
   int count = 0;              ///< grid points, or draws
-  std::string column;         ///< its column in the table (key with '.' → '_')
+  std::string column;         ///< its column in the table (key with '.' and '[' → '_', ']' dropped)
+  int line = 0;               ///< the spec line of its key (for errors found when the variant is made)
 };
 
 struct CampaignMetric {
@@ -69,7 +72,9 @@ struct PlannedRun {
 /// with every seed.
 std::vector<PlannedRun> plan_campaign(const CampaignSpec& spec);
 
-/// The base scenario's text with the run's parameter values set (TOML written by toml++).
+/// The base scenario's text with the run's parameter values set (TOML written by toml++); a base scenario from a
+/// file has its relative file references (heightmaps) made absolute, so the variant loads from any folder.
+/// Throws CampaignError ("file:line: key: …") when an indexed key's element is not in the base scenario.
 std::string campaign_variant(const std::string& base_text, const CampaignSpec& spec, const PlannedRun& run);
 
 /// The value at a dotted path of a JSON document ("goals.0.status"); null when absent.

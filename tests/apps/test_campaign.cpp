@@ -254,6 +254,73 @@ TEST(Campaign, UnderMpiTwoRanksShareTheRunsAndRankZeroWritesTheLocalTable) {
   EXPECT_EQ(bad.out.find(line, first + 1), std::string::npos) << bad.out;
 }
 
+// Tests that an element of an array of tables is swept by its index (terrain.patch[0].friction_coeff), a base
+// scenario from a file keeps its heightmap (a relative path, made absolute in the variant), and an index the base
+// scenario does not have is the spec's error with its line.
+TEST(Campaign, SweepsAnArrayElementOfAFileScenarioWithAHeightmap) {
+  if (!fs::exists(GEOROVER_CLI)) GTEST_SKIP() << "georover not built";
+  const fs::path d = fresh("indexed");
+  fs::create_directories(d / "world");
+  {
+    std::ofstream pgm(d / "world" / "flat.pgm");  // 40 x 40 cells of 0.25 m, all at height 0
+    pgm << "P2\n40 40\n255\n";
+    for (int i = 0; i < 1600; ++i) pgm << "0 ";
+  }
+  std::ofstream(d / "world" / "patchy.toml") << R"([scenario]
+name = "patchy"
+duration_s = 6
+[start]
+x_m = 1.0
+y_m = 5.0
+[terrain]
+type = "heightmap"
+image = "flat.pgm"
+cell_m = 0.25
+height_max_m = 1.0
+[[terrain.patch]]
+polygon = [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]]
+friction_coeff = 0.4
+rolling_resistance_coeff = 0.02
+[[drive]]
+duration_s = 6
+omega_left_radps = 8
+omega_right_radps = 8
+)";
+  std::ofstream(d / "spec.toml") << R"([campaign]
+name = "patch"
+command = "sim"
+scenario = "world/patchy.toml"
+[[campaign.parameter]]
+key = "terrain.patch[0].friction_coeff"
+values = [0.8, 0.01]
+[[campaign.metric]]
+json = "distance_m"
+)";
+  const auto r = georover_test::run_split("campaign " + (d / "spec.toml").string() + " --json --out " + (d / "out").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = telemetry::SqliteReader((d / "out" / "campaign.sqlite").string())
+                        .query("SELECT terrain_patch_0_friction_coeff, distance_m FROM patch ORDER BY run").rows;
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_DOUBLE_EQ(rows[0][0].number, 0.8);
+  // The patch's friction really reached the runs: on 0.01 (ice) the wheels spin and the rover barely gains speed.
+  EXPECT_GT(rows[0][1].number, 2.0);
+  EXPECT_LT(rows[1][1].number, 0.6 * rows[0][1].number);
+  std::ofstream(d / "bad.toml") << "[campaign]\nname = \"patch\"\ncommand = \"sim\"\nscenario = \"world/patchy.toml\"\n"
+                                   "[[campaign.parameter]]\nkey = \"terrain.patch[3].friction_coeff\"\nvalues = [0.5]\n"
+                                   "[[campaign.metric]]\njson = \"distance_m\"\n";
+  const auto bad = georover_test::run_split("campaign " + (d / "bad.toml").string() + " --out " + (d / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(bad.err.rfind("georover campaign: " + (d / "bad.toml").string() + ":6: campaign.parameter.key: terrain.patch[3].friction_coeff: "
+                          "the base scenario has no patch[3] (it has 1, counted from 0)", 0), 0u) << bad.err;
+  std::ofstream(d / "generic.toml") << "[campaign]\nname = \"patch\"\ncommand = \"sim\"\nscenario = \"world/patchy.toml\"\n"
+                                       "[[campaign.parameter]]\nkey = \"terrain.patch[].friction_coeff\"\nvalues = [0.5]\n"
+                                       "[[campaign.metric]]\njson = \"distance_m\"\n";
+  const auto generic = georover_test::run_split("campaign " + (d / "generic.toml").string() + " --out " + (d / "g").string());
+  EXPECT_EQ(generic.exit_code, 2);
+  EXPECT_NE(generic.err.find(":6: campaign.parameter.key: 'terrain.patch[].friction_coeff' is inside an array of tables: say which element"),
+            std::string::npos) << generic.err;
+}
+
 // Tests that the summary's statistics are the hand values: per grid value the Wilson interval of its runs and
 // the mean with Student's t interval; a random parameter in equal bins; text metrics counted.
 TEST(Campaign, SummaryGroupsRunsByParameterWithIntervals) {
