@@ -83,3 +83,6 @@ endif()
 add_test(NAME browser_dashboard COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/dashboard_test.py $<TARGET_FILE:georover>
          ${CMAKE_CURRENT_BINARY_DIR}/dashboard.png)
 set_tests_properties(browser_dashboard PROPERTIES LABELS browser TIMEOUT 180)
+# A campaign's summary.html drawn by the same browser (issue 13 §1): about 5 s.
+add_test(NAME browser_campaign_summary COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/browser/campaign_summary_test.py $<TARGET_FILE:georover>)
+set_tests_properties(browser_campaign_summary PROPERTIES LABELS browser TIMEOUT 120)
