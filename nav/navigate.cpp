@@ -177,6 +177,9 @@ std::string validate(const NavigateParams& p) {
       {"unreachable_confirm_s", p.unreachable_confirm_s, 0, 3600},
       {"stall_s", p.stall_s, 0.1, 600},
       {"no_progress_s", p.no_progress_s, 1, 1e6},
+      {"slip_window_s", p.slip_window_s, 0, 60},
+      {"slip_min_yaw_rad", p.slip_min_yaw_rad, 0.01, 10},
+      {"slip_ratio", p.slip_ratio, 0.05, 1},
       {"backoff_distance_m", p.backoff_distance_m, 0, 5},
       {"backoff_speed_mps", p.backoff_speed_mps, 0.01, 2},
       {"tilt_stop_rad", p.tilt_stop_rad, 0.01, 1.5},
@@ -422,7 +425,16 @@ void NavigateCompanion::on_telemetry() {
                       (still_gyro_t_ + p_.bias_prior_weight_s);
     }
     if (std::isfinite(in.gyro_z_radps)) in.gyro_z_radps -= bias_radps_;
+    const Pose2d before = pose();
     ekf_.predict(in);
+    if (phase_ == Phase::kFollow && p_.slip_window_s > 0 && std::isfinite(in.gyro_z_radps) && in.dt_s > 0 && in.dt_s < 0.5) {
+      const double wheel_yaw = p_.ekf.wheel_radius_m * (in.wheel_delta_rad[1] - in.wheel_delta_rad[0]) / (ekf_.chi() * p_.ekf.track_m);
+      slip_steps_.push_back(SlipStep{now_s_, wheel_yaw, (in.gyro_z_radps - ekf_.gyro_bias_radps()) * in.dt_s, before});
+      while (!slip_steps_.empty() && slip_steps_.front().t_s < now_s_ - p_.slip_window_s) slip_steps_.pop_front();
+      check_slip();
+    } else if (phase_ != Phase::kFollow) {
+      slip_steps_.clear();
+    }
     {
       const Pose2d now = pose();
       travelled_m_ += std::hypot(now.x_m - travel_last_.x_m, now.y_m - travel_last_.y_m);
@@ -925,6 +937,29 @@ void NavigateCompanion::safety_points(const Pose2d& q, std::vector<Eigen::Vector
       out.emplace_back(c.x_m, c.y_m);
     }
   for (const Hit& h : hits_) out.push_back(h.p_W);
+}
+
+void NavigateCompanion::check_slip() {
+  // A full window only: a turn that has just begun lags the wheels by the body's own spin-up.
+  if (slip_steps_.empty() || slip_steps_.back().t_s - slip_steps_.front().t_s < 0.9 * p_.slip_window_s) return;
+  double wheel = 0, gyro = 0;
+  for (const SlipStep& s : slip_steps_) wheel += s.wheel_yaw_rad, gyro += s.gyro_yaw_rad;
+  const double residual = std::abs(wheel - gyro);
+  if (residual < p_.slip_min_yaw_rad || residual < p_.slip_ratio * std::max(std::abs(wheel), std::abs(gyro))) return;
+  // Take back the translation of the window: the wheels were not carrying the body (its heading is the gyro's).
+  const Pose2d from = slip_steps_.front().before, now = pose();
+  const double taken_m = std::hypot(now.x_m - from.x_m, now.y_m - from.y_m);
+  Eigen::Matrix3d cov = ekf_.pose_covariance();
+  cov(0, 0) += taken_m * taken_m;
+  cov(1, 1) += taken_m * taken_m;
+  ekf_.reset_pose(from.x_m, from.y_m, now.yaw_rad, cov);
+  travel_last_ = pose();
+  ++slips_;
+  const double window_s = slip_steps_.back().t_s - slip_steps_.front().t_s;
+  slip_steps_.clear();
+  begin_backoff("slip", fmt("wheels turned the rover %.2f rad in %.1f s, the gyro %.2f rad: slipping", wheel, window_s, gyro) +
+                            fmt("; %.2f m taken back", taken_m),
+                true);
 }
 
 void NavigateCompanion::begin_backoff(const char* kind, const std::string& detail, bool mark_ahead) {

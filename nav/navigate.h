@@ -190,6 +190,16 @@ struct NavigateParams {
   double unreachable_confirm_s = 12.0; ///< the planner fails this long while holding and scanning (s)
   double stall_s = 1.5;                ///< wheels commanded ≥ 1 rad/s but turning < 25 % of it this long (s)
   double no_progress_s = 40.0;         ///< no 0.3 m of progress towards the goal this long: stuck (s)
+  /// Wheel slip without motion (gyrodometry's test, Borenstein & Feng 1996: the wheels' yaw against the gyro's).
+  /// Over the last slip_window_s of following, the yaw the wheel increments give (R Δ(ω_R − ω_L)/(χ C)) and the
+  /// gyro's: when they differ by at least slip_min_yaw_rad and the body turned by less than 1 − slip_ratio of
+  /// what the wheels say (or the other way), the wheels are slipping — one side spinning on a lifted or loose
+  /// wheel, or turning against something the rover cannot move. The translation the wheels gave over the
+  /// window is taken back from the estimate (the gyro's heading is kept), then back off and mark ahead, as for a
+  /// stall. slip_window_s = 0: off.
+  double slip_window_s = 2.0;
+  double slip_min_yaw_rad = 0.3;
+  double slip_ratio = 0.6;
   double backoff_distance_m = 0.25;    ///< back off this far (m) ...
   double backoff_speed_mps = 0.1;      ///< ... at this speed (m/s)
   double tilt_stop_rad = 0.40;         ///< measured tilt beyond this: back off, mark ahead (rad)
@@ -343,6 +353,8 @@ class NavigateCompanion : public companion::Companion {
   bool plan(const char* reason);
   void start_goal(double t_s);
   void finish_goal(GoalStatus s, const std::string& reason);
+  /// The slip test of NavigateParams::slip_window_s on the steps gathered; backs off when it fires.
+  void check_slip();
   void begin_backoff(const char* kind, const std::string& detail, bool mark_ahead);
   void event(const char* kind, const std::string& detail);
   double free_distance_ahead_m(const Pose2d& q) const;
@@ -409,6 +421,13 @@ class NavigateCompanion : public companion::Companion {
   double last_free_m_ = 0, last_obstacle_m_ = INFINITY;
   double remaining_m_ = 0;
   double stall_since_s_ = -1;
+  // Slip: per telemetry while following, the wheels' and the gyro's yaw increments and the pose before them.
+  struct SlipStep {
+    double t_s, wheel_yaw_rad, gyro_yaw_rad;
+    Pose2d before;
+  };
+  std::deque<SlipStep> slip_steps_;
+  int slips_ = 0;
   double best_remaining_m_ = INFINITY, best_remaining_s_ = 0;
   double safety_stop_since_s_ = -1;
   // Back-off.

@@ -16,6 +16,7 @@
 #include "apps/georover/cmd_navigate.h"
 #include "nav/calibration.h"
 #include "nav/navigate.h"
+#include "telemetry/sqlite_reader.h"
 #include "sim/run/runner.h"
 #include "sim/scenario/scenario.h"
 #include "tests/support/cli_run.h"
@@ -118,18 +119,29 @@ TEST(NavigateAcceptance, MountainSlopeHillsideGoals) {
   EXPECT_LT(j["max_tilt_deg"].get<double>(), 30.0);
 }
 
-// KNOWN FAILURE, disabled (README, navigate section): the ridge's 31° flank lies across the direct line to
-// (16, 0) and across the whole terrain, so the goal must be reported unreachable, not chased. On the
-// scenario's seed it is (no path, 308 s), but on seeds 1, 2, 5, 6 the rover searches along the ridge's foot
-// until the 600 s goal timeout. It does not tip over. Wheel slip without motion is not detected yet (only
-// stalled wheels are).
-TEST(NavigateAcceptance, DISABLED_MountainSlopeGoalBeyondTheRidgeIsUnreachable) {
+// Tests that a goal beyond the ridge (its 31° flank lies across the direct line and across the whole terrain)
+// is reported unreachable within bounded time, not chased, on the scenario's seed and on seed 1 — where the
+// rover, its right side lifted on the flank, spun that side's wheels for 200 s without moving and its estimate
+// walked 7 m away until the wheels' yaw was checked against the gyro's (NavigateParams::slip_window_s): the
+// slip is detected, the wheels' translation taken back, and the estimate stays within 1 m of the truth.
+TEST(NavigateAcceptance, MountainSlopeGoalBeyondTheRidgeIsUnreachable) {
   REQUIRE_CLI();
-  const nlohmann::json j = navigate_json("mountain_slope --goal 4,3 --goal 16,0 --goal-timeout 600");
-  ASSERT_TRUE(j.contains("goals"));
-  expect_safe(j);
-  expect_reached(j["goals"][0]);
-  EXPECT_EQ(j["goals"][1]["status"], "unreachable") << j["goals"][1].dump();
+  for (const char* seed : {"", " --seed 1"}) {
+    const fs::path d = temp_dir(std::string("ridge") + (*seed ? "1" : ""));
+    const georover_test::CliRunSplit r = georover_test::run_split(
+        std::string("navigate mountain_slope --goal 4,3 --goal 16,0 --goal-timeout 600 --json --out ") + d.string() + seed);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    expect_safe(j);
+    expect_reached(j["goals"][0]);
+    EXPECT_EQ(j["goals"][1]["status"], "unreachable") << seed << " " << j["goals"][1].dump();
+    EXPECT_LT(j["goals"][1]["time_s"].get<double>(), 400.0) << seed;
+    EXPECT_LT(j["pose_error_max_m"].get<double>(), 1.0) << seed;
+    if (*seed) {
+      const auto slips = telemetry::SqliteReader((d / "log.sqlite").string()).query("SELECT detail FROM nav_events WHERE kind = 'slip'").rows;
+      EXPECT_GE(slips.size(), 1u) << "seed 1 spins a lifted wheel on the flank";
+    }
+  }
 }
 
 // Tests that a goal the rover cannot reach in the time given is reported "timeout" at that time, not chased.
