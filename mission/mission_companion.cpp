@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 
@@ -413,6 +414,12 @@ void MissionCompanion::log_action(double t_s, const std::string& reason) {
   decisions_.push_back(d);
 }
 
+std::vector<nav::NavEvent> MissionCompanion::take_nav_events() {
+  std::vector<nav::NavEvent> out;
+  out.swap(nav_events_);
+  return out;
+}
+
 std::vector<DecisionRecord> MissionCompanion::take_new_decisions() {
   std::vector<DecisionRecord> out(decisions_.begin() + long(decisions_taken_), decisions_.end());
   decisions_taken_ = decisions_.size();
@@ -708,10 +715,21 @@ void MissionCompanion::advance(double t_s) {
   nav_->advance(t_s);
   // The navigator's plans and events are drained (they would pile up over a long mission); its relocalisations
   // against the map made at the start go into the decision log.
-  nav_->take_plans();
-  for (const nav::NavEvent& ev : nav_->take_events())
+  for (const nav::PlanRecord& pr : nav_->take_plans()) {
+    // Each plan as a line of the log: status, why, length and the first points (the rest of the way follows).
+    std::ostringstream m;
+    m << pr.status << " (" << pr.reason << "), " << std::fixed << std::setprecision(2) << pr.length_m << " m:";
+    for (size_t i = 0; i < pr.path.size() && i < 6; ++i) m << " (" << pr.path[i].x_m << ", " << pr.path[i].y_m << ")";
+    if (pr.path.size() > 6) m << " …";
+    if (nav_events_.size() >= 10000) nav_events_.erase(nav_events_.begin(), nav_events_.begin() + 1000);
+    nav_events_.push_back(nav::NavEvent{pr.t_s, "plan", m.str()});
+  }
+  for (nav::NavEvent& ev : nav_->take_events()) {
     if (ev.kind == "relocalised" || ev.kind == "anchor")
       log_action(ev.t_s, ev.kind == "relocalised" ? "relocalised " + ev.detail : ev.detail);
+    if (nav_events_.size() >= 10000) nav_events_.erase(nav_events_.begin(), nav_events_.begin() + 1000);
+    nav_events_.push_back(std::move(ev));
+  }
   check_goal(t_s, dt);
   if (!started_) return;
   if (!mission_started_) {

@@ -167,6 +167,9 @@ class MissionCompanion : public companion::Companion {
   const std::vector<DecisionRecord>& decisions() const { return decisions_; }
   /// Decisions since the last call (for a log written as it goes).
   std::vector<DecisionRecord> take_new_decisions();
+  /// The navigator's events (plans failed, back-offs, slips, safety stops, relocalisations) since the last call,
+  /// for the mission's log (`nav_events`); at most the newest 10,000 are kept between calls.
+  std::vector<nav::NavEvent> take_nav_events();
   const std::vector<nav::Polygon>& keep_out_zones() const { return keep_out_; }
   const nav::Polygon& area() const { return area_; }
   /// Frontier clusters at the last choice, and how many goals were blacklisted.
@@ -199,6 +202,7 @@ class MissionCompanion : public companion::Companion {
   void go_home(double t_s, const std::string& why);
 
   MissionParams p_;
+  std::vector<nav::NavEvent> nav_events_;
   std::unique_ptr<nav::NavigateCompanion> nav_;
   companion::BoardLink board_;
   nav::FrontierExplorer explorer_;

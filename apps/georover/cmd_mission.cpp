@@ -359,7 +359,7 @@ void register_mission(CLI::App& app, int* exit_code) {
     const std::string dir = a->out.empty() ? "georover-out/" + sc.name + "-" + timestamp() : a->out;
     std::unique_ptr<LogObserver> log;
     std::unique_ptr<telemetry::CsvWriter> readings_csv, decisions_csv;
-    int t_readings = 0, t_decisions = 0, t_hazards = 0, t_probe = 0, t_maps = 0;
+    int t_readings = 0, t_decisions = 0, t_hazards = 0, t_probe = 0, t_maps = 0, t_nav_events = 0;
     const std::vector<std::string> reading_cols = {
         "t_s", "x_m", "y_m", "yaw_rad", "true_x_m", "true_y_m", "pose_error_m", "state", "methane_raw_ppm", "methane_ppm",
         "co_raw_ppm", "co_ppm", "h2s_ppm", "oxygen_vol_pct", "dose_usv_h", "temperature_c", "tilt_rad", "tip_margin_rad",
@@ -375,6 +375,7 @@ void register_mission(CLI::App& app, int* exit_code) {
                                                            {"methane_ppm", "REAL"}, {"co_ppm", "REAL"}, {"h2s_ppm", "REAL"},
                                                            {"oxygen_vol_pct", "REAL"}, {"dose_usv_h", "REAL"},
                                                            {"temperature_c", "REAL"}, {"tip_margin_rad", "REAL"}});
+        t_nav_events = log->db().create_table("nav_events", {{"t_s", "REAL"}, {"kind", "TEXT"}, {"detail", "TEXT"}});
         t_hazards = log->db().create_table("hazards", {{"kind", "TEXT"}, {"x_m", "REAL"}, {"y_m", "REAL"}, {"peak", "REAL"},
                                                        {"unit", "TEXT"}, {"uncertainty_m", "REAL"}, {"true_error_m", "REAL"},
                                                        {"t_s", "REAL"}, {"note", "TEXT"}});
@@ -416,6 +417,8 @@ void register_mission(CLI::App& app, int* exit_code) {
 
     // The decisions made since the last call, into the SQLite log and decisions.csv.
     auto write_new_decisions = [&]() {
+      for (const nav::NavEvent& ev : comp->take_nav_events())
+        log->db().insert_mixed(t_nav_events, {ev.t_s, 0, 0}, {nullptr, ev.kind.c_str(), ev.detail.c_str()});
       for (const mission::DecisionRecord& d : comp->take_new_decisions()) {
         const mission::Readings& q = d.readings;
         log->db().insert_mixed(t_decisions,
