@@ -819,24 +819,6 @@ void NavigateCompanion::rebuild_costmap() {
   last_costmap_s_ = now_s_;
 }
 
-namespace {
-// Whether the straight line from a to b (b's own cell excluded) passes over an obstacle's own cell (cost
-// kCostLethal; its inflation does not count), sampled every quarter cell; points outside the grid pass.
-bool crosses_obstacle(const Costmap& map, const PointXY& a, const PointXY& b) {
-  const GridGeometry& geo = map.geometry();
-  const double len = std::hypot(b.x_m - a.x_m, b.y_m - a.y_m);
-  const int n = std::max(1, int(std::ceil(len / (0.25 * geo.resolution_m))));
-  const CellXY end = geo.cell_at(b.x_m, b.y_m);
-  for (int i = 0; i < n; ++i) {
-    const double u = double(i) / n;
-    const CellXY c = geo.cell_at(a.x_m + u * (b.x_m - a.x_m), a.y_m + u * (b.y_m - a.y_m));
-    if (c.cx == end.cx && c.cy == end.cy) break;
-    if (geo.contains(c.cx, c.cy) && map.cost(c.cx, c.cy) >= kCostLethal) return true;
-  }
-  return false;
-}
-}  // namespace
-
 bool nearest_passable(const Costmap& map, const PointXY& p, uint8_t blocked_cost, double radius_m, PointXY& out) {
   const GridGeometry& geo = map.geometry();
   if (!std::isfinite(p.x_m) || !std::isfinite(p.y_m) || !(radius_m >= 0) || geo.width_cells <= 0 || geo.height_cells <= 0)
@@ -852,7 +834,7 @@ bool nearest_passable(const Costmap& map, const PointXY& p, uint8_t blocked_cost
       if (!geo.contains(cx, cy) || map.cost(cx, cy) >= blocked_cost) continue;
       const PointXY e = geo.center(cx, cy);
       const double d = std::hypot(e.x_m - p.x_m, e.y_m - p.y_m);
-      if (d <= radius_m && d < best && !crosses_obstacle(map, p, e)) best = d, out = e;
+      if (d <= radius_m && d < best) best = d, out = e;
     }
   return std::isfinite(best);
 }

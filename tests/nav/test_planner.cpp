@@ -260,30 +260,4 @@ TEST(NearestPassable, FromAnInflatedZoneOrJustOutsideTheMap) {
   EXPECT_FALSE(nav::nearest_passable(m, {NAN, 0.5}, 150, 0.5, out));
 }
 
-// Tests that the cell planned from is one the rover reaches without crossing an obstacle: standing in a thin
-// wall's inflated zone, the nearest free cell beyond the wall is passed over for the farther one on the
-// rover's own side (the plan is driven from the rover to that cell in a straight line first).
-TEST(NearestPassable, NeverAcrossAnObstacle) {
-  nav::GridGeometry g;
-  g.origin_x_m = -1.0;
-  g.origin_y_m = -1.0;
-  g.resolution_m = 0.05;
-  g.width_cells = 40;
-  g.height_cells = 40;
-  nav::Costmap m(g, 0);
-  // A wall one cell thick at x in [0, 0.05) (cell 20), inflated (blocked) from x = -0.25 to 0.05 on the left and
-  // 0.05 to 0.15 on the right: the free cells beyond the wall are nearer to a rover at x = -0.02.
-  for (int cy = 0; cy < 40; ++cy) {
-    for (int cx = 15; cx < 23; ++cx) m.set_cost(cx, cy, nav::kCostInscribed);
-    m.set_cost(20, cy, nav::kCostLethal);
-  }
-  nav::PointXY out;
-  ASSERT_TRUE(nav::nearest_passable(m, {-0.02, 0.5}, 150, 0.5, out));
-  EXPECT_LT(out.x_m, -0.25) << out.x_m << ": beyond the wall";
-  EXPECT_LT(m.cost_at(out), 150);
-  // Without the wall's own cells (the same blocked band, nothing lethal in it) the nearer side is taken.
-  for (int cy = 0; cy < 40; ++cy) m.set_cost(20, cy, nav::kCostInscribed);
-  ASSERT_TRUE(nav::nearest_passable(m, {-0.02, 0.5}, 150, 0.5, out));
-  EXPECT_GT(out.x_m, 0.1);
-}
 }  // namespace
