@@ -43,34 +43,13 @@ std::string table_without_wall(const fs::path& csv) {
   return out;
 }
 
-const char* kSpec = R"([campaign]
-name = "circle"
-command = "sim"
-scenario = "flat_circle"
-options = ["--duration", "4"]
-seeds = [1, 2]
-
-[[campaign.parameter]]
-key = "terrain.friction_coeff"
-values = [0.3, 0.9]
-
-[[campaign.parameter]]
-key = "robot.payload_kg"
-min = 0.0
-max = 3.0
-count = 3
-
-[[campaign.metric]]
-json = "distance_m"
-
-[[campaign.metric]]
-name = "yaw"
-json = "final_pose.yaw_rad"
-
-[[campaign.rule]]
-metric = "distance_m"
-min = 3.2
-)";
+// The tests' small campaign (tests/data/campaign_circle.toml): 2 friction values x 3 payloads x 2 seeds of 4 s.
+const std::string kSpec = [] {
+  std::ifstream f(std::string(GEOROVER_SOURCE_DIR) + "/tests/data/campaign_circle.toml");
+  std::stringstream t;
+  t << f.rdbuf();
+  return t.str();
+}();
 
 TEST(Campaign, PlanIsTheGridTimesTheSeedsInAFixedOrder) {
   const fs::path d = fresh("plan");

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """A campaign's summary.html in a real browser (issue 13 §1): Debian's chromium, headless, through chromedriver
-and python3-selenium. Runs a small campaign (a 2 x 3 grid x 2 seeds of 4 s sim runs), opens the page from the
+and python3-selenium. Runs the tests' small campaign (tests/data/campaign_circle.toml: a 2 x 3 grid x 2 seeds of 4 s sim runs), opens the page from the
 file system with the network unused, and checks that every chart was drawn (one success-rate chart and one per
 numeric metric for each parameter, one per numeric metric of the runs), that the dygraphs canvases have pixels,
 that the tables show the campaign's numbers, and that the page logged no error.
@@ -18,34 +18,7 @@ from selenium.webdriver.chrome.options import Options
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.by import By
 
-SPEC = """[campaign]
-name = "circle"
-command = "sim"
-scenario = "flat_circle"
-options = ["--duration", "4"]
-seeds = [1, 2]
-
-[[campaign.parameter]]
-key = "terrain.friction_coeff"
-values = [0.3, 0.9]
-
-[[campaign.parameter]]
-key = "robot.payload_kg"
-min = 0.0
-max = 3.0
-count = 3
-
-[[campaign.metric]]
-json = "distance_m"
-
-[[campaign.metric]]
-name = "yaw"
-json = "final_pose.yaw_rad"
-
-[[campaign.rule]]
-metric = "distance_m"
-min = 3.2
-"""
+SPEC_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "campaign_circle.toml")
 
 failures = []
 
@@ -59,8 +32,8 @@ def check(ok, what):
 def main():
     georover = sys.argv[1]
     tmp = tempfile.mkdtemp(prefix="georover_summary_")
-    with open(os.path.join(tmp, "spec.toml"), "w") as f:
-        f.write(SPEC)
+    with open(SPEC_FILE) as src, open(os.path.join(tmp, "spec.toml"), "w") as f:
+        f.write(src.read())
     out = os.path.join(tmp, "out")
     r = subprocess.run([georover, "campaign", os.path.join(tmp, "spec.toml"), "--out", out, "--json"],
                        capture_output=True, text=True, timeout=120)
