@@ -77,6 +77,13 @@ add_custom_command(
 add_library(georover_sim STATIC ${GEOROVER_SIM_SOURCES} ${GEOROVER_EMBEDDED_CPP})
 target_link_libraries(georover_sim PUBLIC georover_core georover_companion georover_nav georover_mission Eigen3::Eigen tomlplusplus::tomlplusplus SQLite::SQLite3)
 
+# --- crosscheck: the MuJoCo model of the robot and the planar-vs-MuJoCo experiments (host only; beside sim, never
+# included by the companion layers). Debian's libmujoco-dev 2.2.2 (its CMake package needs libqhull-dev).
+find_package(mujoco REQUIRED)
+file(GLOB GEOROVER_CROSSCHECK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/crosscheck/*.cpp)
+add_library(georover_crosscheck STATIC ${GEOROVER_CROSSCHECK_SOURCES})
+target_link_libraries(georover_crosscheck PUBLIC georover_sim mujoco::mujoco)
+
 # --- telemetry: logs, CSV, SVG plots, reports -------------------------------------------------
 file(GLOB GEOROVER_TELEMETRY_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/telemetry/*.cpp)
 # The HTML reports inline Debian's dygraphs and Leaflet (no CDN): embedded at build time.
@@ -164,7 +171,9 @@ file(GLOB GEOROVER_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/geor
 list(REMOVE_ITEM GEOROVER_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/georover/main.cpp)
 add_library(georover_cli STATIC ${GEOROVER_APP_SOURCES} ${GEOROVER_VERSION_CPP})
 add_dependencies(georover_cli georover_version_info)
-target_link_libraries(georover_cli PUBLIC georover_analysis georover_nav georover_station CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(georover_cli PUBLIC georover_analysis georover_nav georover_station georover_crosscheck CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(georover_cli PUBLIC GEOROVER_HAVE_MUJOCO=1)
 if(TARGET georover_hil)
   target_link_libraries(georover_cli PUBLIC georover_hil)
   target_compile_definitions(georover_cli PUBLIC GEOROVER_HAVE_HIL=1)

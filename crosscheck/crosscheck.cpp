@@ -283,15 +283,13 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
     const char* label;
     double wl, wr;
   };
-  std::vector<TurnCase> turns;
-  if (c.quick) {
-    turns = {{"turn 2.5/3 rad/s (x0.25)", 2.5, 3.0}};
-  } else {
-    turns = {{"turn 2.5/3 rad/s (x0.25)", 2.5, 3.0},   {"turn 5/6 rad/s (x0.5)", 5.0, 6.0},
-             {"turn 10/12 rad/s (x1.0)", 10.0, 12.0},  {"turn 8.5/9.5 rad/s (diff 1)", 8.5, 9.5},
-             {"turn 7/11 rad/s (diff 4)", 7.0, 11.0},  {"one side stopped 0/10 rad/s", 0.0, 10.0},
-             {"pivot -10/10 rad/s", -10.0, 10.0}};
-  }
+  const std::vector<TurnCase> all_turns{
+      {"turn 2.5/3 rad/s (x0.25)", 2.5, 3.0},     {"turn 5/6 rad/s (x0.5)", 5.0, 6.0},
+      {"turn 10/12 rad/s (x1.0)", 10.0, 12.0},    {"turn 8.5/9.5 rad/s (diff 1)", 8.5, 9.5},
+      {"turn 7/11 rad/s (diff 4)", 7.0, 11.0},    {"one side stopped 0/10 rad/s", 0.0, 10.0},
+      {"pivot -10/10 rad/s", -10.0, 10.0}};
+  // Quick: the low-speed turn only.
+  const std::vector<TurnCase> turns(all_turns.begin(), c.quick ? all_turns.begin() + 1 : all_turns.end());
   for (const TurnCase& t : turns) {
     const TurnResult p = planar_turn(m.planar, t.wl, t.wr, c.settle_s, c.measure_s);
     const TurnResult q = mujoco_turn(m.mujoco, t.wl, t.wr, c.settle_s, c.measure_s);
@@ -360,7 +358,7 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
     auto add = [&](const char* study, double par, const char* unit, const char* qty, double value) {
       rep.convergence.push_back(ConvergencePoint{study, par, unit, qty, value});
     };
-    for (double eps : {4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4}) {
+    for (double eps : {16e-3, 4e-3, 1e-3, 2.5e-4}) {
       PlanarSetup ps = m.planar;
       ps.params.friction.regularisation_mps = eps;
       const TurnResult t = planar_turn(ps, 10.0, 12.0, c.settle_s, c.measure_s);
@@ -368,11 +366,13 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
       add("planar eps", 1e3 * eps, "mm/s", "yaw rate 10/12 (rad/s)", t.yaw_rate_radps);
       const TurnResult t4 = planar_turn(ps, 7.0, 11.0, c.settle_s, c.measure_s);
       add("planar eps", 1e3 * eps, "mm/s", "radius 7/11 (m)", t4.radius_m);
+      add("planar eps", 1e3 * eps, "mm/s", "braking distance (mm)", 1e3 * planar_braking_distance_m(ps, c.brake_speed_mps));
     }
     for (double dt : {2e-3, 1e-3, 5e-4, 2.5e-4}) {
       PlanarSetup ps = m.planar;
       ps.dt_s = dt;
       add("planar dt", 1e3 * dt, "ms", "radius 10/12 (m)", planar_turn(ps, 10.0, 12.0, c.settle_s, c.measure_s).radius_m);
+      add("planar dt", 1e3 * dt, "ms", "braking distance (mm)", 1e3 * planar_braking_distance_m(ps, c.brake_speed_mps));
     }
     Models tip = m;
     for (sim::VehicleParams* p : {&tip.planar.params, &tip.mujoco.params}) {
@@ -385,11 +385,23 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
       const TurnResult t = mujoco_turn(ms, 10.0, 12.0, c.settle_s, c.measure_s);
       add("mujoco dt", 1e3 * dt, "ms", "radius 10/12 (m)", t.radius_m);
       add("mujoco dt", 1e3 * dt, "ms", "yaw rate 10/12 (rad/s)", t.yaw_rate_radps);
+      add("mujoco dt", 1e3 * dt, "ms", "braking distance (mm)", 1e3 * mujoco_braking_distance_m(ms, c.brake_speed_mps));
       MujocoSetup mt = tip.mujoco;
       mt.options.timestep_s = dt;
       add("mujoco dt", 1e3 * dt, "ms", "tip angle (deg)",
           bisect_angle_rad([&](double th) { return mujoco_stays(mt, th, true, c.slide_accel_mps2); }, c.bisection_steps) /
               kDeg);
+    }
+    for (double tc : {0.04, 0.02, 0.01, 0.005}) {
+      // Contact stiffness: the static penetration (∝ tc²) shortens the rolling radius (the contact point is the
+      // midpoint of the penetration), which scales the yaw rate at fixed wheel speeds.
+      MujocoSetup ms = m.mujoco;
+      ms.options.solref_timeconst_s = tc;
+      ms.options.timestep_s = std::min(ms.options.timestep_s, 0.5 * tc);
+      const TurnResult t = mujoco_turn(ms, 2.5, 3.0, c.settle_s, c.measure_s);
+      add("mujoco solref", 1e3 * tc, "ms", "yaw rate 2.5/3 (rad/s)", t.yaw_rate_radps);
+      add("mujoco solref", 1e3 * tc, "ms", "chi 2.5/3 (-)", t.chi);
+      add("mujoco solref", 1e3 * tc, "ms", "pivot yaw rate (rad/s)", mujoco_turn(ms, -10.0, 10.0, c.settle_s, c.measure_s).yaw_rate_radps);
     }
     for (double k : {5e3, 15e3, 50e3, 150e3}) {
       MujocoSetup ms = m.mujoco;
@@ -428,7 +440,7 @@ std::string to_markdown(const CrosscheckReport& rep) {
       << "| study | parameter | quantity | value |\n|---|---|---|---|\n";
     for (const ConvergencePoint& p : rep.convergence)
       o << "| " << p.study << " | " << fmt(p.parameter, 3) << " " << p.parameter_unit << " | " << p.quantity << " | "
-        << fmt(p.value, 4) << " |\n";
+        << fmt(p.value, 6) << " |\n";
   }
   return o.str();
 }

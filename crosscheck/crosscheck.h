@@ -25,7 +25,9 @@ struct CrosscheckConfig {
   /// Planar friction regularisation ε (m/s), > 0; ≤ 0 = the scenario's FrictionParams::regularisation_mps.
   double planar_eps_mps = 0.0;
   double mujoco_dt_s = 1e-3;     ///< MuJoCo step (s), > 0
-  double settle_s = 8.0;         ///< turns: time before the measurement window (s)
+  /// Turns: time before the measurement window (s). MuJoCo's low-speed turns need ~10 s: at small slip its soft
+  /// friction is viscous, and the speed loop's integral settles against that damping with a time constant of ~1.5 s.
+  double settle_s = 12.0;
   double measure_s = 15.0;       ///< turns: measurement window (s)
   int bisection_steps = 14;      ///< slide and tip angles: halvings of the [0°, 60°] bracket
   /// Slide criterion: the held robot "slides" when its speed grows by more than this over the second second

@@ -26,6 +26,9 @@ void register_all(CLI::App& app, int* exit_code) {
 #ifdef GEOROVER_HAVE_HIL
   register_hil(app, exit_code);
 #endif
+#ifdef GEOROVER_HAVE_MUJOCO
+  register_crosscheck(app, exit_code);
+#endif
 }
 
 std::string version_text() {

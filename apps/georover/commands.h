@@ -47,6 +47,9 @@ void register_campaign(CLI::App& app, int* exit_code);
 #ifdef GEOROVER_HAVE_HIL
 void register_hil(CLI::App& app, int* exit_code);
 #endif
+#ifdef GEOROVER_HAVE_MUJOCO
+void register_crosscheck(CLI::App& app, int* exit_code);  ///< cmd_crosscheck.cpp (MuJoCo found)
+#endif
 
 /// The summary keys of `georover sim --json` (cmd_sim.cpp), shared with `georover hil --json`.
 nlohmann::json sim_summary_json(const sim::RunSummary& summary);

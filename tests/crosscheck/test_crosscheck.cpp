@@ -1,0 +1,141 @@
+// Tests of crosscheck/: the generated MuJoCo model (it loads, its mass and CoG are the planar model's), the
+// MuJoCo steady turn, slide and tip-over angles against their closed forms, planar vs MuJoCo at one turn, and
+// `georover crosscheck`'s options, exit codes and JSON. Small sizes: the whole file runs in a few seconds.
+#include <mujoco/mujoco.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "crosscheck/crosscheck.h"
+#include "crosscheck/mujoco_model.h"
+#include "tests/support/cli_run.h"
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+// Table 1 robot: a = 0.10 m, b = 0.12 m; low-speed χ of an isotropic contact (docs §6).
+constexpr double kChiIsotropic = 1.0 + (0.10 / 0.12) * (0.10 / 0.12);
+
+crosscheck::MujocoSetup mujoco_setup(double mu = 0.8) {
+  crosscheck::MujocoSetup s;
+  s.options.friction_coeff = mu;
+  return s;
+}
+
+// Tests that the generated MJCF loads and that the MuJoCo robot has the planar model's total mass and CoG
+// (payload and CoG offset included), four wheels and four actuators.
+TEST(Crosscheck, MjcfLoadsWithThePlanarMassAndCog) {
+  sim::VehicleParams p;
+  p.payload_mass_kg = 3.0;
+  p.cog_offset_x_m = 0.02;
+  p.cog_offset_y_m = -0.05;
+  crosscheck::MujocoRobot robot(p, crosscheck::MujocoOptions{});
+  const mjModel* m = robot.model();
+  EXPECT_EQ(m->nu, 4);
+  EXPECT_EQ(m->nbody, 6);  // world, chassis, four wheels
+  double mass = 0.0;
+  for (int i = 1; i < m->nbody; ++i) mass += m->body_mass[i];
+  EXPECT_NEAR(mass, 18.0, 1e-9);
+  const int chassis = mj_name2id(m, mjOBJ_BODY, "chassis");
+  const double* com = robot.data()->subtree_com + 3 * chassis;  // after mj_forward in reset()
+  EXPECT_NEAR(com[0], 0.02, 1e-9);
+  EXPECT_NEAR(com[1], -0.05, 1e-9);
+  EXPECT_NEAR(com[2], double(p.robot.cog_height_m), 1e-9);
+  EXPECT_NE(robot.mjcf().find("cone=\"elliptic\""), std::string::npos);
+}
+
+// Tests that invalid options are refused with a message naming the field.
+TEST(Crosscheck, RejectsInvalidOptions) {
+  crosscheck::MujocoOptions o;
+  o.timestep_s = std::nan("");
+  EXPECT_NE(crosscheck::validate(o).find("timestep_s"), std::string::npos);
+  EXPECT_THROW(crosscheck::MujocoRobot(sim::VehicleParams{}, o), std::invalid_argument);
+  crosscheck::CrosscheckConfig c;
+  c.bisection_steps = 0;
+  EXPECT_NE(crosscheck::validate(c).find("bisection_steps"), std::string::npos);
+}
+
+// Tests that a low-speed MuJoCo turn has the ICR coefficient 1 + (a/b)² = 1.694 within 2 %, and the yaw rate of
+// the kinematic formula with that χ within 2 %.
+TEST(Crosscheck, MujocoLowSpeedTurnHasTheAnalyticChi) {
+  const crosscheck::TurnResult t = crosscheck::mujoco_turn(mujoco_setup(), 2.5, 3.0, 10.0, 3.0);
+  EXPECT_NEAR(t.chi, kChiIsotropic, 0.02 * kChiIsotropic);
+  const double w = 0.075 * 0.5 / (0.24 * kChiIsotropic);
+  EXPECT_NEAR(t.yaw_rate_radps, w, 0.02 * w);
+}
+
+// Tests that the held MuJoCo robot slides at the friction angle atan μ within 1° (μ = 0.8 and 0.5), and stays on
+// a grade 2° below it.
+TEST(Crosscheck, MujocoSlideGradeIsTheFrictionAngle) {
+  for (double mu : {0.8, 0.5}) {
+    const crosscheck::MujocoSetup s = mujoco_setup(mu);
+    const double th = crosscheck::bisect_angle_rad(
+        [&](double a) { return crosscheck::mujoco_stays(s, a, false, 0.01); }, 8);
+    EXPECT_NEAR(th / kDeg, std::atan(mu) / kDeg, 1.0) << "mu " << mu;
+    EXPECT_TRUE(crosscheck::mujoco_stays(s, std::atan(mu) - 2.0 * kDeg, false, 0.01));
+    EXPECT_FALSE(crosscheck::mujoco_stays(s, std::atan(mu) + 2.0 * kDeg, false, 0.01));
+  }
+}
+
+// Tests that the MuJoCo robot with its CoG 50 mm downhill tips on the cross slope atan((b + y_c)/h) within 1°.
+TEST(Crosscheck, MujocoTipAngleMatchesTheStaticLimit) {
+  crosscheck::MujocoSetup s = mujoco_setup();
+  s.params.payload_mass_kg = 3.0;
+  s.params.cog_offset_y_m = -0.05;
+  const double th =
+      crosscheck::bisect_angle_rad([&](double a) { return crosscheck::mujoco_stays(s, a, true, 0.01); }, 8);
+  EXPECT_NEAR(th / kDeg, std::atan((0.12 - 0.05) / 0.12) / kDeg, 1.0);
+}
+
+// Tests that planar and MuJoCo radii agree within 2 % on the 10/12 rad/s turn with the same commands.
+TEST(Crosscheck, PlanarAndMujocoRadiiAgreeAtOnePoint) {
+  crosscheck::PlanarSetup ps;
+  const crosscheck::TurnResult p = crosscheck::planar_turn(ps, 10.0, 12.0, 3.0, 4.0);
+  const crosscheck::TurnResult q = crosscheck::mujoco_turn(mujoco_setup(), 10.0, 12.0, 3.0, 4.0);
+  ASSERT_TRUE(std::isfinite(p.radius_m));
+  EXPECT_NEAR(p.radius_m, q.radius_m, 0.02 * q.radius_m);
+  EXPECT_GT(q.radius_m, 1.5 * 1.32);  // a skid-steer turn, far from the kinematic 1.32 m
+}
+
+// Tests that bad options and scenarios exit with code 2 and one line naming the option, and run nothing.
+TEST(Crosscheck, CliBadInputExitsTwo) {
+  for (const char* args : {"crosscheck flat_circle --mujoco-dt nan", "crosscheck flat_circle --mujoco-dt 1",
+                           "crosscheck flat_circle --planar-dt inf", "crosscheck flat_circle --epsilon -1",
+                           "crosscheck flat_circle --settle 0"}) {
+    const georover_test::CliRunSplit r = georover_test::run_split(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_TRUE(r.out.empty()) << args;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("--"), std::string::npos) << r.err;
+  }
+  const georover_test::CliRunSplit r = georover_test::run_split("crosscheck no_such_scenario_xyz --quick");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+// Tests that `georover crosscheck --quick --json` prints every row with its fields, and that the rows with a goal
+// pass at the CI size (low-speed turn, slide and tip angles).
+TEST(Crosscheck, CliQuickJsonHasEveryRow) {
+  const georover_test::CliRunSplit r = georover_test::run_split("crosscheck flat_circle --quick --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_GE(j["rows"].size(), 6u);
+  bool saw_slide = false, saw_tip = false, saw_speed = false;
+  for (const auto& row : j["rows"]) {
+    for (const char* key : {"experiment", "planar", "mujoco", "unit", "diff", "goal", "pass"})
+      EXPECT_TRUE(row.contains(key)) << key;
+    const std::string name = row["experiment"];
+    saw_slide |= name.find("slide") != std::string::npos;
+    saw_tip |= name.find("tip-over") != std::string::npos;
+    saw_speed |= name.find("steps per second") != std::string::npos;
+    if (!row["goal"].is_null()) {
+      EXPECT_TRUE(row["pass"].get<bool>()) << name;
+    }
+  }
+  EXPECT_TRUE(saw_slide && saw_tip && saw_speed);
+}
+
+}  // namespace
