@@ -22,6 +22,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kTipTilt_rad = 20.0 * kDeg;  // MuJoCo: a chassis this far off the plane has tipped
 
+std::string fmt(double v, int prec) {
+  if (std::isnan(v)) return "—";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
+  return buf;
+}
+
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // The planar and MuJoCo robots in one experiment, from the scenario's robot and μ.
@@ -100,6 +107,7 @@ TurnResult mujoco_turn(const MujocoSetup& s, double wl, double wr, double settle
   xs.reserve(size_t(measure_steps / sample_every + 2));
   ys.reserve(xs.capacity());
   double sum_wl = 0, sum_wr = 0, yaw0 = 0, t0_s = 0;
+  long lost = 0;
   const auto t0 = Clock::now();
   for (long k = 0; k < settle_steps + measure_steps; ++k) {
     robot.step();
@@ -110,6 +118,7 @@ TurnResult mujoco_turn(const MujocoSetup& s, double wl, double wr, double settle
     if (k < settle_steps) continue;
     sum_wl += 0.5 * (robot.wheel_speed_radps(0) + robot.wheel_speed_radps(1));
     sum_wr += 0.5 * (robot.wheel_speed_radps(2) + robot.wheel_speed_radps(3));
+    if (robot.contact_count() < 4) ++lost;
     if ((k - settle_steps) % sample_every == 0) {
       xs.push_back(robot.x_m());
       ys.push_back(robot.y_m());
@@ -122,6 +131,7 @@ TurnResult mujoco_turn(const MujocoSetup& s, double wl, double wr, double settle
   r.radius_m = fit.ok ? fit.radius_m : std::numeric_limits<double>::infinity();
   r.yaw_rate_radps = (robot.yaw_rad() - yaw0) / (robot.time_s() - t0_s);
   const double n = double(measure_steps);
+  r.contact_loss_fraction = double(lost) / n;
   const double rw = double(s.params.robot.wheel_radius_m), c = double(s.params.robot.track_m);
   r.chi = std::fabs(r.yaw_rate_radps) > 1e-9 ? rw * (sum_wr / n - sum_wl / n) / (c * r.yaw_rate_radps) : kNaN;
   return r;
@@ -247,13 +257,6 @@ CrosscheckRow absolute_row(const std::string& name, const std::string& unit, dou
   return r;
 }
 
-std::string fmt(double v, int prec) {
-  if (std::isnan(v)) return "—";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", prec, v);
-  return buf;
-}
-
 }  // namespace
 
 CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, const CrosscheckConfig& c,
@@ -299,8 +302,12 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
       const double r_an = 0.5 * rw * (t.wl + t.wr) / w_an;
       rep.rows.push_back(relative_row(std::string(t.label) + ": radius", "m", p.radius_m, q.radius_m, r_an, 2.0));
     }
+    const std::string hop = q.contact_loss_fraction > 0.0
+                                ? "MuJoCo: a wheel off the ground in " + fmt(100.0 * q.contact_loss_fraction, 1) +
+                                      " % of the steps"
+                                : "";
     rep.rows.push_back(relative_row(std::string(t.label) + ": yaw rate", "rad/s", p.yaw_rate_radps, q.yaw_rate_radps,
-                                    w_an, 2.0, pivot ? "MuJoCo's sliding wheels hop (section 12)" : ""));
+                                    w_an, 2.0, hop));
     rep.rows.push_back(relative_row(std::string(t.label) + ": chi", "-", p.chi, q.chi, chi0, kNaN));
   }
 
@@ -349,7 +356,9 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
     const double sp = planar_steps_per_s(m.planar, n);
     const double sm = mujoco_steps_per_s(m.mujoco, n);
     CrosscheckRow r = relative_row("steps per second (10/12 turn, speed loop incl.)", "steps/s", sp, sm, kNaN, kNaN,
-                                   "diff = planar/MuJoCo - 1");
+                                   "diff = planar / MuJoCo");
+    r.diff = sp / sm;
+    r.diff_unit = "x";
     rep.rows.push_back(r);
   }
 
@@ -425,15 +434,16 @@ std::string to_markdown(const CrosscheckReport& rep) {
     << fmt(rep.friction_coeff, 3) << ", planar eps " << fmt(1e3 * rep.planar_eps_mps, 3) << " mm/s, planar dt "
     << fmt(1e3 * rep.planar_dt_s, 3) << " ms, MuJoCo dt " << fmt(1e3 * rep.mujoco_dt_s, 3) << " ms"
     << (rep.quick ? " (quick)" : "") << "; " << fmt(rep.wall_s, 1) << " s wall.\n\n"
-    << "| experiment | unit | planar | MuJoCo | analytic | diff | goal | pass |\n"
-    << "|---|---|---|---|---|---|---|---|\n";
+    << "| experiment | unit | planar | MuJoCo | analytic | diff | goal | pass | note |\n"
+    << "|---|---|---|---|---|---|---|---|---|\n";
   for (const CrosscheckRow& r : rep.rows) {
     const int prec = r.unit == "steps/s" ? 0 : r.unit == "mm" || r.unit == "deg" ? 2 : 4;
-    const bool rel = r.diff_unit == "%";
+    const bool rel = r.diff_unit == "%", ratio = r.diff_unit == "x";
     o << "| " << r.experiment << " | " << r.unit << " | " << fmt(r.planar, prec) << " | " << fmt(r.mujoco, prec) << " | "
-      << fmt(r.analytic, prec) << " | " << (r.diff >= 0 ? "+" : "") << fmt(r.diff, rel ? 2 : 2) << (rel ? " %" : " " + r.unit)
+      << fmt(r.analytic, prec) << " | "
+      << (ratio ? fmt(r.diff, 1) + " x" : (r.diff >= 0 ? "+" : "") + fmt(r.diff, 2) + (rel ? " %" : " " + r.unit))
       << " | " << (std::isnan(r.goal) ? std::string("—") : fmt(r.goal, 0) + (rel ? " %" : " " + r.unit)) << " | "
-      << (std::isnan(r.goal) ? "—" : r.pass ? "yes" : "**no**") << " |\n";
+      << (std::isnan(r.goal) ? "—" : r.pass ? "yes" : "**no**") << " | " << r.note << " |\n";
   }
   if (!rep.convergence.empty()) {
     o << "\nConvergence (each value is one run; the other constants as above):\n\n"

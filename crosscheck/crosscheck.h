@@ -49,9 +49,10 @@ struct CrosscheckRow {
   double planar = 0.0;
   double mujoco = 0.0;
   double analytic = 0.0;   ///< NaN when there is no closed form
-  /// Planar − MuJoCo: relative (%) when diff_unit is "%", absolute (in `unit`) otherwise.
+  /// Planar − MuJoCo: relative (%) when diff_unit is "%", the ratio planar/MuJoCo when "x", absolute (in `unit`)
+  /// otherwise.
   double diff = 0.0;
-  std::string diff_unit;   ///< "%" or the unit
+  std::string diff_unit;   ///< "%", "x" or the unit
   double goal = 0.0;       ///< |diff| ≤ goal passes; NaN = no goal (informational row)
   bool pass = true;
   std::string note;        ///< short remark (e.g. "MuJoCo wheels hop while sliding")
@@ -106,6 +107,8 @@ struct TurnResult {
   double radius_m = 0;        ///< circle fitted to the chassis-centre path over the window (m)
   double yaw_rate_radps = 0;  ///< mean yaw rate over the window (rad/s)
   double chi = 0;             ///< ICR coefficient R (ω_R − ω_L)/(C ω) from the measured wheel speeds (-)
+  /// MuJoCo only: share of the window's steps in which some wheel had no contact (-); 0 for the planar model.
+  double contact_loss_fraction = 0;
   long steps = 0;             ///< physics steps taken
   double wall_s = 0;          ///< wall time of the run (s)
 };

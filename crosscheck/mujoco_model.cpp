@@ -258,6 +258,8 @@ double MujocoRobot::wheel_normal_force_n(int wheel) const {
   return sum;
 }
 
+int MujocoRobot::contact_count() const { return d_->ncon; }
+
 double MujocoRobot::mean_penetration_m() const {
   double sum = 0.0;
   for (int k = 0; k < 4; ++k) sum += d_->xpos[3 * wheel_body_[size_t(k)] + 2] - wheel_radius_m_;

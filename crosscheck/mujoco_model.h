@@ -100,6 +100,8 @@ class MujocoRobot {
   double wheel_speed_radps(int wheel) const;  ///< hinge speed of wheel 0..3 (rad/s)
   /// Sum of the contact normal forces on wheel 0..3 (N).
   double wheel_normal_force_n(int wheel) const;
+  /// Number of active contacts (4 = every wheel touches the ground).
+  int contact_count() const;
   /// Mean distance from the wheel centres to the ground minus R (m): < 0 = contact penetration.
   double mean_penetration_m() const;
 
