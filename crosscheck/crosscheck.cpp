@@ -205,6 +205,76 @@ bool mujoco_stays(const MujocoSetup& s, double angle_rad, bool cross, double acc
   return (v2 - v1) / 1.0 <= accel_mps2;
 }
 
+// --- quasi-static turn --------------------------------------------------------------------------------------
+
+QuasiStaticTurn quasi_static_turn(const sim::VehicleParams& p, double mu, double wl, double wr, double eps) {
+  const auto& r = p.robot;
+  const double a = 0.5 * double(r.axle_base_m), b = 0.5 * double(r.track_m), rw = double(r.wheel_radius_m);
+  const double lambda = p.friction.lateral_ratio;
+  const double weight = (double(r.mass_kg) + p.payload_mass_kg) * 9.80665;
+  const double xs[4] = {a, -a, a, -a}, ys[4] = {b, b, -b, -b}, ws[4] = {wl, wl, wr, wr};
+  double n[4];
+  for (int i = 0; i < 4; ++i) {
+    n[i] = 0.25 * weight * (1.0 + xs[i] * p.cog_offset_x_m / (a * a) + ys[i] * p.cog_offset_y_m / (b * b));
+    if (!(n[i] > 0.0)) return QuasiStaticTurn{kNaN, kNaN, false};
+  }
+  // Residual: net force (x, y) and moment about the chassis centre of the four contacts at twist u = (v_x, v_y, ω).
+  auto residual = [&](const double u[3], double f[3]) {
+    f[0] = f[1] = f[2] = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const double sx = u[0] - u[2] * ys[i] - rw * ws[i], sy = u[1] + u[2] * xs[i];
+      const double k = mu * n[i] / std::sqrt(sx * sx + sy * sy + eps * eps);
+      const double fx = -k * sx, fy = -k * lambda * sy;
+      f[0] += fx;
+      f[1] += fy;
+      f[2] += xs[i] * fy - ys[i] * fx;
+    }
+  };
+  auto norm = [](const double f[3]) { return std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]); };
+  double u[3] = {0.5 * rw * (wl + wr), 0.0, rw * (wr - wl) / (2.0 * b * (1.0 + lambda * (a / b) * (a / b)))};
+  QuasiStaticTurn out;
+  for (int it = 0; it < 300; ++it) {
+    double f[3], jac[3][3];
+    residual(u, f);
+    for (int k = 0; k < 3; ++k) {
+      double up[3] = {u[0], u[1], u[2]}, fp[3];
+      const double h = 1e-9 + 1e-7 * std::fabs(u[k]);
+      up[k] += h;
+      residual(up, fp);
+      for (int i = 0; i < 3; ++i) jac[i][k] = (fp[i] - f[i]) / h;
+    }
+    // Newton step by Cramer's rule, then backtracking on |f|.
+    auto det = [](const double m[3][3]) {
+      return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    };
+    const double d = det(jac);
+    if (!(std::fabs(d) > 0.0)) break;
+    double step[3];
+    for (int k = 0; k < 3; ++k) {
+      double m[3][3];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m[i][j] = j == k ? -f[i] : jac[i][j];
+      step[k] = det(m) / d;
+    }
+    double lam = 1.0, trial[3], ft[3];
+    for (;;) {
+      for (int k = 0; k < 3; ++k) trial[k] = u[k] + lam * step[k];
+      residual(trial, ft);
+      if (norm(ft) < norm(f) || lam < 1e-8) break;
+      lam *= 0.5;
+    }
+    for (int k = 0; k < 3; ++k) u[k] = trial[k];
+    if (norm(ft) < 1e-10 * weight) {
+      out.converged = true;
+      break;
+    }
+  }
+  out.yaw_rate_radps = u[2];
+  out.radius_m = wl == -wr ? kNaN : std::hypot(u[0], u[1]) / std::fabs(u[2]);
+  return out;
+}
+
 // --- speed -------------------------------------------------------------------------------------------------
 
 double planar_steps_per_s(const PlanarSetup& s, long steps) {
@@ -278,37 +348,46 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
 
   const auto& robot = params.robot;
   const double a = 0.5 * double(robot.axle_base_m), b = 0.5 * double(robot.track_m);
-  const double rw = double(robot.wheel_radius_m), track = double(robot.track_m);
   const double chi0 = 1.0 + params.friction.lateral_ratio * (a / b) * (a / b);  // docs §6, low speed
 
-  // Steady turns: (label, ω_L, ω_R). Low-speed analytic values from χ0 (exact only as v ω → 0).
+  // Steady turns: (label, ω_L, ω_R, CoG offset x, y). Analytic: the quasi-static turn (no inertia: exact only as
+  // v ω → 0) of the same contact law at ε → 0 (1e-7 m/s), i.e. ideal Coulomb friction.
   struct TurnCase {
     const char* label;
-    double wl, wr;
+    double wl, wr, cog_x_m, cog_y_m;
   };
   const std::vector<TurnCase> all_turns{
-      {"turn 2.5/3 rad/s (x0.25)", 2.5, 3.0},     {"turn 5/6 rad/s (x0.5)", 5.0, 6.0},
-      {"turn 10/12 rad/s (x1.0)", 10.0, 12.0},    {"turn 8.5/9.5 rad/s (diff 1)", 8.5, 9.5},
-      {"turn 7/11 rad/s (diff 4)", 7.0, 11.0},    {"one side stopped 0/10 rad/s", 0.0, 10.0},
-      {"pivot -10/10 rad/s", -10.0, 10.0}};
-  // Quick: the low-speed turn only.
-  const std::vector<TurnCase> turns(all_turns.begin(), c.quick ? all_turns.begin() + 1 : all_turns.end());
+      {"turn 2.5/3 rad/s (x0.25)", 2.5, 3.0, 0.0, 0.0},
+      {"turn 2.5/3 rad/s, CoG 40 mm forward", 2.5, 3.0, 0.04, 0.0},
+      {"turn 2.5/3 rad/s, CoG 40 mm left", 2.5, 3.0, 0.0, 0.04},
+      {"turn 5/6 rad/s (x0.5)", 5.0, 6.0, 0.0, 0.0},
+      {"turn 10/12 rad/s (x1.0)", 10.0, 12.0, 0.0, 0.0},
+      {"turn 8.5/9.5 rad/s (diff 1)", 8.5, 9.5, 0.0, 0.0},
+      {"turn 7/11 rad/s (diff 4)", 7.0, 11.0, 0.0, 0.0},
+      {"one side stopped 0/10 rad/s", 0.0, 10.0, 0.0, 0.0},
+      {"pivot -10/10 rad/s", -10.0, 10.0, 0.0, 0.0}};
+  // Quick: the low-speed turn, centred and with the CoG forward.
+  const std::vector<TurnCase> turns(all_turns.begin(), c.quick ? all_turns.begin() + 2 : all_turns.end());
   for (const TurnCase& t : turns) {
-    const TurnResult p = planar_turn(m.planar, t.wl, t.wr, c.settle_s, c.measure_s);
-    const TurnResult q = mujoco_turn(m.mujoco, t.wl, t.wr, c.settle_s, c.measure_s);
-    const double w_an = rw * (t.wr - t.wl) / (track * chi0);
-    const bool pivot = t.wl == -t.wr;
-    if (!pivot) {
-      const double r_an = 0.5 * rw * (t.wl + t.wr) / w_an;
-      rep.rows.push_back(relative_row(std::string(t.label) + ": radius", "m", p.radius_m, q.radius_m, r_an, 2.0));
+    Models mt = m;
+    for (sim::VehicleParams* p : {&mt.planar.params, &mt.mujoco.params}) {
+      p->cog_offset_x_m += t.cog_x_m;
+      p->cog_offset_y_m += t.cog_y_m;
     }
+    const TurnResult p = planar_turn(mt.planar, t.wl, t.wr, c.settle_s, c.measure_s);
+    const TurnResult q = mujoco_turn(mt.mujoco, t.wl, t.wr, c.settle_s, c.measure_s);
+    const QuasiStaticTurn an = quasi_static_turn(mt.planar.params, mu, t.wl, t.wr, 1e-7);
+    const bool pivot = t.wl == -t.wr;
+    if (!pivot)
+      rep.rows.push_back(relative_row(std::string(t.label) + ": radius", "m", p.radius_m, q.radius_m, an.radius_m, 2.0));
     const std::string hop = q.contact_loss_fraction > 0.0
                                 ? "MuJoCo: a wheel off the ground in " + fmt(100.0 * q.contact_loss_fraction, 1) +
                                       " % of the steps"
                                 : "";
     rep.rows.push_back(relative_row(std::string(t.label) + ": yaw rate", "rad/s", p.yaw_rate_radps, q.yaw_rate_radps,
-                                    w_an, 2.0, hop));
-    rep.rows.push_back(relative_row(std::string(t.label) + ": chi", "-", p.chi, q.chi, chi0, kNaN));
+                                    an.yaw_rate_radps, 2.0, hop));
+    if (t.cog_x_m == 0.0 && t.cog_y_m == 0.0)
+      rep.rows.push_back(relative_row(std::string(t.label) + ": chi", "-", p.chi, q.chi, chi0, kNaN));
   }
 
   // Braking distance (no goal in the issue; the locked-wheel v²/(2μg) is only a lower bound here, since the
@@ -367,7 +446,7 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
     auto add = [&](const char* study, double par, const char* unit, const char* qty, double value) {
       rep.convergence.push_back(ConvergencePoint{study, par, unit, qty, value});
     };
-    for (double eps : {16e-3, 4e-3, 1e-3, 2.5e-4}) {
+    for (double eps : {16e-3, 1e-3, 1e-5}) {
       PlanarSetup ps = m.planar;
       ps.params.friction.regularisation_mps = eps;
       const TurnResult t = planar_turn(ps, 10.0, 12.0, c.settle_s, c.measure_s);
@@ -376,6 +455,27 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
       const TurnResult t4 = planar_turn(ps, 7.0, 11.0, c.settle_s, c.measure_s);
       add("planar eps", 1e3 * eps, "mm/s", "radius 7/11 (m)", t4.radius_m);
       add("planar eps", 1e3 * eps, "mm/s", "braking distance (mm)", 1e3 * planar_braking_distance_m(ps, c.brake_speed_mps));
+    }
+    for (double eps : {1e-3, 1e-4, 1e-5, 1e-6}) {
+      PlanarSetup ps = m.planar;
+      ps.params.friction.regularisation_mps = eps;
+      ps.params.cog_offset_x_m += 0.04;
+      add("planar eps", 1e3 * eps, "mm/s", "radius 2.5/3, CoG 40 mm forward (m)",
+          planar_turn(ps, 2.5, 3.0, c.settle_s, c.measure_s).radius_m);
+      add("planar eps", 1e3 * eps, "mm/s", "same, quasi-static solution (m)",
+          quasi_static_turn(ps.params, mu, 2.5, 3.0, eps).radius_m);
+    }
+    for (int it : {0, 5, 10, 50}) {
+      MujocoSetup ms = m.mujoco;
+      ms.options.noslip_iterations = it;
+      add("mujoco noslip", it, "iterations", "chi 2.5/3 (-)", mujoco_turn(ms, 2.5, 3.0, c.settle_s, c.measure_s).chi);
+      MujocoSetup mf = ms;
+      mf.params.cog_offset_x_m += 0.04;
+      add("mujoco noslip", it, "iterations", "radius 2.5/3, CoG 40 mm forward (m)",
+          mujoco_turn(mf, 2.5, 3.0, c.settle_s, c.measure_s).radius_m);
+      add("mujoco noslip", it, "iterations", "braking distance (mm)", 1e3 * mujoco_braking_distance_m(ms, c.brake_speed_mps));
+      add("mujoco noslip", it, "iterations", "pivot yaw rate (rad/s)",
+          mujoco_turn(ms, -10.0, 10.0, c.settle_s, c.measure_s).yaw_rate_radps);
     }
     for (double dt : {2e-3, 1e-3, 5e-4, 2.5e-4}) {
       PlanarSetup ps = m.planar;

@@ -22,8 +22,11 @@ namespace crosscheck {
 struct CrosscheckConfig {
   bool quick = false;            ///< a small size for CI: fewer rows, shorter runs, coarser bisections
   double planar_dt_s = 1e-3;     ///< planar step (s), > 0
-  /// Planar friction regularisation ε (m/s), > 0; ≤ 0 = the scenario's FrictionParams::regularisation_mps.
-  double planar_eps_mps = 0.0;
+  /// Planar friction regularisation ε (m/s); ≤ 0 = the scenario's FrictionParams::regularisation_mps. Default
+  /// 1e-5 m/s, chosen by convergence: with the CoG 40 mm forward the front axle nearly sticks laterally and the
+  /// low-speed radius is 1.4127 / 1.3329 / 1.3249 m at ε = 1 / 0.1 / 0.01 mm/s against the ε → 0 limit 1.3239 m
+  /// of the quasi-static solution (docs/vehicle-model.md §12); the scenario default 1 mm/s is 6.7 % off there.
+  double planar_eps_mps = 1e-5;
   double mujoco_dt_s = 1e-3;     ///< MuJoCo step (s), > 0
   /// Turns: time before the measurement window (s). MuJoCo's low-speed turns need ~10 s: at small slip its soft
   /// friction is viscous, and the speed loop's integral settles against that damping with a time constant of ~1.5 s.
@@ -144,6 +147,18 @@ double bisect_angle_rad(Stays&& stays, int steps) {
   }
   return 0.5 * (lo + hi);
 }
+
+/// The low-speed (no inertia) steady turn of the planar contact law solved directly: force and moment balance of
+/// the four regularised Coulomb contacts with the loads N_i = (W/4)(1 + x_i x_c/a² + y_i y_c/b²) of docs §5,
+/// wheels exactly at (ω_L, ω_R), by Newton's method. Independent of sim::Vehicle's integrator; NaN radius for a
+/// pivot. Requires every load > 0.
+struct QuasiStaticTurn {
+  double radius_m = 0;        ///< chassis-centre path radius |v|/ω (m)
+  double yaw_rate_radps = 0;  ///< ω (rad/s)
+  bool converged = false;
+};
+QuasiStaticTurn quasi_static_turn(const sim::VehicleParams& params, double friction_coeff, double omega_left_radps,
+                                  double omega_right_radps, double eps_mps);
 
 /// Steps per second of each model (speed loop included) on the same 10/12 rad/s turn, `steps` steps each.
 double planar_steps_per_s(const PlanarSetup& setup, long steps);

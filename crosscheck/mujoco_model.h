@@ -19,7 +19,7 @@
 ///    turns into contact impulses that throw the robot off the ground.)
 ///  - a horizontal plane; a slope is made by tilting gravity (exact for a uniform slope: the plane frame of
 ///    sim::Vehicle is the MuJoCo world frame);
-///  - elliptic friction cones, isotropic μ, condim 3, implicit integrator.
+///  - elliptic friction cones, isotropic μ, condim 3, implicit integrator, noslip post-solver.
 /// Frames: REP 103 (x forward, y left, z up). Wheel order core::WheelIndex (FL, RL, FR, RR).
 #include <array>
 #include <memory>
@@ -58,7 +58,11 @@ struct MujocoOptions {
   double solref_timeconst_s = 0.02;        ///< contact solref time constant (s), ≥ 2 timestep
   double solref_dampratio = 1.0;           ///< contact solref damping ratio (-)
   double impratio = 1.0;                   ///< friction-to-normal impedance ratio of elliptic cones (-), ≥ 1
-  int noslip_iterations = 0;               ///< MuJoCo's noslip post-solver iterations (0 = off)
+  /// MuJoCo's noslip post-solver iterations (0 = off). Without it MuJoCo's soft friction is viscous below the
+  /// cone at the cm/s slips of a steady skid turn (|F_t|/μN = 0.66 per wheel at 2.5/3 rad/s), so the contact
+  /// force does not scale with the load and an off-centre CoG hardly changes the turn; with it the friction is
+  /// Coulomb (|F_t|/μN = 1.000). Results change < 0.2 % from 5 to 50 iterations (docs/vehicle-model.md §12).
+  int noslip_iterations = 10;
   double gravity_mps2 = 9.80665;           ///< |g| (m/s²)
 };
 
