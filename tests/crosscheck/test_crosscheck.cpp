@@ -1,5 +1,6 @@
 // Tests of crosscheck/: the generated MuJoCo model (it loads, its mass and CoG are the planar model's), the
-// MuJoCo steady turn, slide and tip-over angles against their closed forms, planar vs MuJoCo at one turn, and
+// MuJoCo steady turn (centred and off-centre CoG), slide and tip-over angles against their closed forms and the
+// quasi-static Coulomb solution, planar vs MuJoCo at one turn, and
 // `georover crosscheck`'s options, exit codes and JSON. Small sizes: the whole file runs in a few seconds.
 #include <mujoco/mujoco.h>
 
@@ -99,6 +100,37 @@ TEST(Crosscheck, PlanarAndMujocoRadiiAgreeAtOnePoint) {
   ASSERT_TRUE(std::isfinite(p.radius_m));
   EXPECT_NEAR(p.radius_m, q.radius_m, 0.02 * q.radius_m);
   EXPECT_GT(q.radius_m, 1.5 * 1.32);  // a skid-steer turn, far from the kinematic 1.32 m
+}
+
+// Tests that the quasi-static Coulomb turn gives the closed form for a centred CoG, and that sim::Vehicle at
+// ε = 1 mm/s matches it at the same ε with the CoG 40 mm forward (an independent check of the planar integrator),
+// while ε → 0 moves that radius by 7 %: the reason the cross-check runs the planar model at ε = 0.01 mm/s.
+TEST(Crosscheck, QuasiStaticTurnChecksThePlanarModel) {
+  sim::VehicleParams p;
+  const crosscheck::QuasiStaticTurn centred = crosscheck::quasi_static_turn(p, 0.8, 2.5, 3.0, 1e-7);
+  ASSERT_TRUE(centred.converged);
+  EXPECT_NEAR(centred.radius_m, kChiIsotropic * 0.24 * 5.5 / (2.0 * 0.5), 1e-4);
+  p.cog_offset_x_m = 0.04;
+  const crosscheck::QuasiStaticTurn coarse = crosscheck::quasi_static_turn(p, 0.8, 2.5, 3.0, 1e-3);
+  const crosscheck::QuasiStaticTurn fine = crosscheck::quasi_static_turn(p, 0.8, 2.5, 3.0, 1e-7);
+  ASSERT_TRUE(coarse.converged && fine.converged);
+  crosscheck::PlanarSetup ps;
+  ps.params = p;
+  ps.params.friction.regularisation_mps = 1e-3;
+  const crosscheck::TurnResult t = crosscheck::planar_turn(ps, 2.5, 3.0, 10.0, 4.0);
+  EXPECT_NEAR(t.radius_m, coarse.radius_m, 0.005 * coarse.radius_m);
+  EXPECT_GT(coarse.radius_m, 1.05 * fine.radius_m);
+}
+
+// Tests that MuJoCo (with its noslip post-solver) turns with the CoG 40 mm forward at the radius of the quasi-static
+// Coulomb solution within 2 %, far from the centred 2.24 m: its friction then scales with the wheel loads.
+TEST(Crosscheck, MujocoCogOffsetTurnFollowsTheLoads) {
+  crosscheck::MujocoSetup s = mujoco_setup();
+  s.params.cog_offset_x_m = 0.04;
+  const crosscheck::TurnResult t = crosscheck::mujoco_turn(s, 2.5, 3.0, 10.0, 3.0);
+  const crosscheck::QuasiStaticTurn q = crosscheck::quasi_static_turn(s.params, 0.8, 2.5, 3.0, 1e-7);
+  EXPECT_NEAR(t.radius_m, q.radius_m, 0.02 * q.radius_m);
+  EXPECT_LT(t.radius_m, 1.8);
 }
 
 // Tests that bad options and scenarios exit with code 2 and one line naming the option, and run nothing.
