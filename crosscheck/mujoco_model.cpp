@@ -41,6 +41,7 @@ ChassisMass chassis_mass(const sim::VehicleParams& p, const MujocoOptions& o) {
   const double L = double(r.length_m), W = double(r.width_m);
   ChassisMass c{};
   c.mass_kg = m_total - 4.0 * mw;
+  if (!(c.mass_kg > 0.0)) throw std::invalid_argument("make_mjcf: the four wheels weigh more than the robot; lower wheel_mass_kg");
   // The wheels' CoG is at (0, 0, R); the chassis takes the rest so the total CoG is (x_c, y_c, h).
   c.x_m = m_total * p.cog_offset_x_m / c.mass_kg;
   c.y_m = m_total * p.cog_offset_y_m / c.mass_kg;
@@ -98,7 +99,6 @@ std::string make_mjcf(const sim::VehicleParams& p, const MujocoOptions& o) {
   const std::array<double, 3> g = plane_gravity(o.gravity_mps2, o.grade_forward, o.grade_left);
   // Spring preload: the slide joint sits at 0 under the mean static load of the sprung mass.
   const double preload_m = c.mass_kg * o.gravity_mps2 / 4.0 / o.spring_stiffness_npm;
-  const double m_total = double(r.mass_kg) + p.payload_mass_kg;
   // Reflected drive inertia at the wheel (rotor G² + wheel), minus the sphere's own, as hinge armature.
   const double j_drive = sim::wheel_side_inertia_kgm2(p.drivetrain);
   const double armature = std::max(0.0, j_drive - 0.4 * o.wheel_mass_kg * rw * rw);
@@ -115,11 +115,13 @@ std::string make_mjcf(const sim::VehicleParams& p, const MujocoOptions& o) {
     << o.friction_coeff << " 0 0\" condim=\"3\"/>\n"
     << "  </default>\n"
     << "  <worldbody>\n"
-    << "    <geom name=\"ground\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 0\"/>\n"
+    // Collision filter: wheels (contype 1, conaffinity 2) touch the ground (2, 1) and never each other.
+    << "    <geom name=\"ground\" type=\"plane\" size=\"0 0 1\" pos=\"0 0 0\" contype=\"2\" conaffinity=\"1\"/>\n"
     << "    <body name=\"chassis\" pos=\"0 0 " << h << "\">\n"
     << "      <freejoint name=\"chassis_free\"/>\n"
     << "      <inertial pos=\"" << c.x_m << " " << c.y_m << " " << c.z_m << "\" mass=\"" << c.mass_kg
     << "\" diaginertia=\"" << c.ixx << " " << c.iyy << " " << c.izz << "\"/>\n"
+    // The chassis box is visual only (no contacts).
     << "      <geom name=\"chassis_box\" type=\"box\" size=\"" << 0.5 * double(r.length_m) << " "
     << 0.5 * double(r.width_m) << " 0.03\" contype=\"0\" conaffinity=\"0\" mass=\"0\"/>\n";
   static const char* names[4] = {"fl", "rl", "fr", "rr"};
@@ -134,20 +136,17 @@ std::string make_mjcf(const sim::VehicleParams& p, const MujocoOptions& o) {
       << "        <inertial pos=\"0 0 0\" mass=\"" << o.wheel_mass_kg << "\" diaginertia=\""
       << 0.4 * o.wheel_mass_kg * rw * rw << " " << 0.4 * o.wheel_mass_kg * rw * rw << " "
       << 0.4 * o.wheel_mass_kg * rw * rw << "\"/>\n"
-      << "        <geom name=\"tyre_" << names[k] << "\" type=\"sphere\" size=\"" << rw << "\" mass=\"0\"/>\n"
+      << "        <geom name=\"tyre_" << names[k] << "\" type=\"sphere\" size=\"" << rw
+      << "\" mass=\"0\" contype=\"1\" conaffinity=\"2\"/>\n"
       << "      </body>\n";
   }
   x << "    </body>\n"
     << "  </worldbody>\n"
-    << "  <contact>\n";
-  // The chassis has no collision geometry; wheels never touch each other.
-  x << "  </contact>\n"
     << "  <actuator>\n";
   for (int k = 0; k < 4; ++k)
     x << "    <motor name=\"drive_" << names[k] << "\" joint=\"hinge_" << names[k] << "\" gear=\"1\"/>\n";
   x << "  </actuator>\n"
     << "</mujoco>\n";
-  (void)m_total;
   return x.str();
 }
 
