@@ -218,12 +218,13 @@ QuasiStaticTurn quasi_static_turn(const sim::VehicleParams& p, double mu, double
     n[i] = 0.25 * weight * (1.0 + xs[i] * p.cog_offset_x_m / (a * a) + ys[i] * p.cog_offset_y_m / (b * b));
     if (!(n[i] > 0.0)) return QuasiStaticTurn{kNaN, kNaN, false};
   }
-  // Residual: net force (x, y) and moment about the chassis centre of the four contacts at twist u = (v_x, v_y, ω).
-  auto residual = [&](const double u[3], double f[3]) {
+  // Residual: net force (x, y) and moment about the chassis centre of the four contacts at twist u = (v_x, v_y, ω),
+  // for regularisation e.
+  auto residual = [&](const double u[3], double e, double f[3]) {
     f[0] = f[1] = f[2] = 0.0;
     for (int i = 0; i < 4; ++i) {
       const double sx = u[0] - u[2] * ys[i] - rw * ws[i], sy = u[1] + u[2] * xs[i];
-      const double k = mu * n[i] / std::sqrt(sx * sx + sy * sy + eps * eps);
+      const double k = mu * n[i] / std::sqrt(sx * sx + sy * sy + e * e);
       const double fx = -k * sx, fy = -k * lambda * sy;
       f[0] += fx;
       f[1] += fy;
@@ -231,45 +232,53 @@ QuasiStaticTurn quasi_static_turn(const sim::VehicleParams& p, double mu, double
     }
   };
   auto norm = [](const double f[3]) { return std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]); };
+  auto det = [](const double m[3][3]) {
+    return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  };
+  // Damped Newton from u at regularisation e; true when the residual is below 1e-10 W.
+  auto newton = [&](double u[3], double e) {
+    for (int it = 0; it < 300; ++it) {
+      double f[3], jac[3][3];
+      residual(u, e, f);
+      if (norm(f) < 1e-10 * weight) return true;
+      for (int k = 0; k < 3; ++k) {
+        double up[3] = {u[0], u[1], u[2]}, fp[3];
+        const double h = 1e-10 + 1e-7 * std::fabs(u[k]);
+        up[k] += h;
+        residual(up, e, fp);
+        for (int i = 0; i < 3; ++i) jac[i][k] = (fp[i] - f[i]) / h;
+      }
+      const double d = det(jac);
+      if (!(std::fabs(d) > 0.0)) return false;
+      double step[3];
+      for (int k = 0; k < 3; ++k) {  // Cramer's rule
+        double m[3][3];
+        for (int i = 0; i < 3; ++i)
+          for (int j = 0; j < 3; ++j) m[i][j] = j == k ? -f[i] : jac[i][j];
+        step[k] = det(m) / d;
+      }
+      double lam = 1.0, trial[3], ft[3];
+      for (;;) {  // backtracking on |f|
+        for (int k = 0; k < 3; ++k) trial[k] = u[k] + lam * step[k];
+        residual(trial, e, ft);
+        if (norm(ft) < norm(f) || lam < 1e-12) break;
+        lam *= 0.5;
+      }
+      for (int k = 0; k < 3; ++k) u[k] = trial[k];
+    }
+    return false;
+  };
+  // Continuation in ε: the law is nearly non-smooth for small ε, so each decade starts from the previous solution.
   double u[3] = {0.5 * rw * (wl + wr), 0.0, rw * (wr - wl) / (2.0 * b * (1.0 + lambda * (a / b) * (a / b)))};
   QuasiStaticTurn out;
-  for (int it = 0; it < 300; ++it) {
-    double f[3], jac[3][3];
-    residual(u, f);
-    for (int k = 0; k < 3; ++k) {
-      double up[3] = {u[0], u[1], u[2]}, fp[3];
-      const double h = 1e-9 + 1e-7 * std::fabs(u[k]);
-      up[k] += h;
-      residual(up, fp);
-      for (int i = 0; i < 3; ++i) jac[i][k] = (fp[i] - f[i]) / h;
-    }
-    // Newton step by Cramer's rule, then backtracking on |f|.
-    auto det = [](const double m[3][3]) {
-      return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-    };
-    const double d = det(jac);
-    if (!(std::fabs(d) > 0.0)) break;
-    double step[3];
-    for (int k = 0; k < 3; ++k) {
-      double m[3][3];
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) m[i][j] = j == k ? -f[i] : jac[i][j];
-      step[k] = det(m) / d;
-    }
-    double lam = 1.0, trial[3], ft[3];
-    for (;;) {
-      for (int k = 0; k < 3; ++k) trial[k] = u[k] + lam * step[k];
-      residual(trial, ft);
-      if (norm(ft) < norm(f) || lam < 1e-8) break;
-      lam *= 0.5;
-    }
-    for (int k = 0; k < 3; ++k) u[k] = trial[k];
-    if (norm(ft) < 1e-10 * weight) {
-      out.converged = true;
-      break;
-    }
+  double e = std::max(eps, 1e-2);
+  for (;;) {
+    out.converged = newton(u, e);
+    if (!out.converged || e <= eps) break;
+    e = std::max(eps, 0.1 * e);
   }
+  if (!out.converged) return QuasiStaticTurn{kNaN, kNaN, false};
   out.yaw_rate_radps = u[2];
   out.radius_m = wl == -wr ? kNaN : std::hypot(u[0], u[1]) / std::fabs(u[2]);
   return out;
@@ -407,8 +416,12 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
         [&](double th) { return planar_stays(m.planar, th, false, c.slide_accel_mps2); }, c.bisection_steps);
     const double am = bisect_angle_rad(
         [&](double th) { return mujoco_stays(m.mujoco, th, false, c.slide_accel_mps2); }, c.bisection_steps);
-    rep.rows.push_back(absolute_row("slide grade, nose uphill", "deg", ap / kDeg, am / kDeg, std::atan(mu) / kDeg, 1.0,
-                                    "analytic atan(mu); min(slide, tip backwards atan(a/h))"));
+    // Whichever comes first: sliding at atan μ, or tipping back over the rear axle at atan((a + x_c)/h).
+    const double tip_back = std::atan((a + params.cog_offset_x_m) / double(robot.cog_height_m));
+    rep.rows.push_back(absolute_row("slide grade, nose uphill", "deg", ap / kDeg, am / kDeg,
+                                    std::min(std::atan(mu), tip_back) / kDeg, 1.0,
+                                    std::atan(mu) <= tip_back ? "analytic atan(mu): it slides"
+                                                              : "analytic atan((a + x_c)/h): it tips back first"));
   }
 
   // Tip-over: cross slope, left side up, CoG offset downhill (right).
