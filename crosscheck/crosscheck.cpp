@@ -359,29 +359,33 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
   const double a = 0.5 * double(robot.axle_base_m), b = 0.5 * double(robot.track_m);
   const double chi0 = 1.0 + params.friction.lateral_ratio * (a / b) * (a / b);  // docs §6, low speed
 
-  // Steady turns: (label, ω_L, ω_R, CoG offset x, y). Analytic: the quasi-static turn (no inertia: exact only as
-  // v ω → 0) of the same contact law at ε → 0 (1e-7 m/s), i.e. ideal Coulomb friction.
+  // Steady turns: (label, ω_L, ω_R, whether the CoG is moved, and where to). Analytic: the quasi-static turn (no
+  // inertia: exact only as v ω → 0) of the same contact law at ε → 0 (1e-7 m/s), i.e. ideal Coulomb friction.
   struct TurnCase {
     const char* label;
-    double wl, wr, cog_x_m, cog_y_m;
+    double wl, wr;
+    bool move_cog;
+    double cog_x_m, cog_y_m;  // CoG of robot + payload (m), replacing the scenario's, when move_cog
   };
   const std::vector<TurnCase> all_turns{
-      {"turn 2.5/3 rad/s (x0.25)", 2.5, 3.0, 0.0, 0.0},
-      {"turn 2.5/3 rad/s, CoG 40 mm forward", 2.5, 3.0, 0.04, 0.0},
-      {"turn 2.5/3 rad/s, CoG 40 mm left", 2.5, 3.0, 0.0, 0.04},
-      {"turn 5/6 rad/s (x0.5)", 5.0, 6.0, 0.0, 0.0},
-      {"turn 10/12 rad/s (x1.0)", 10.0, 12.0, 0.0, 0.0},
-      {"turn 8.5/9.5 rad/s (diff 1)", 8.5, 9.5, 0.0, 0.0},
-      {"turn 7/11 rad/s (diff 4)", 7.0, 11.0, 0.0, 0.0},
-      {"one side stopped 0/10 rad/s", 0.0, 10.0, 0.0, 0.0},
-      {"pivot -10/10 rad/s", -10.0, 10.0, 0.0, 0.0}};
+      {"turn 2.5/3 rad/s (x0.25)", 2.5, 3.0, false, 0.0, 0.0},
+      {"turn 2.5/3 rad/s, CoG 40 mm forward", 2.5, 3.0, true, 0.04, 0.0},
+      {"turn 2.5/3 rad/s, CoG 40 mm left", 2.5, 3.0, true, 0.0, 0.04},
+      {"turn 5/6 rad/s (x0.5)", 5.0, 6.0, false, 0.0, 0.0},
+      {"turn 10/12 rad/s (x1.0)", 10.0, 12.0, false, 0.0, 0.0},
+      {"turn 8.5/9.5 rad/s (diff 1)", 8.5, 9.5, false, 0.0, 0.0},
+      {"turn 7/11 rad/s (diff 4)", 7.0, 11.0, false, 0.0, 0.0},
+      {"one side stopped 0/10 rad/s", 0.0, 10.0, false, 0.0, 0.0},
+      {"pivot -10/10 rad/s", -10.0, 10.0, false, 0.0, 0.0}};
   // Quick: the low-speed turn, centred and with the CoG forward.
   const std::vector<TurnCase> turns(all_turns.begin(), c.quick ? all_turns.begin() + 2 : all_turns.end());
   for (const TurnCase& t : turns) {
     Models mt = m;
-    for (sim::VehicleParams* p : {&mt.planar.params, &mt.mujoco.params}) {
-      p->cog_offset_x_m += t.cog_x_m;
-      p->cog_offset_y_m += t.cog_y_m;
+    if (t.move_cog) {
+      for (sim::VehicleParams* p : {&mt.planar.params, &mt.mujoco.params}) {
+        p->cog_offset_x_m = t.cog_x_m;
+        p->cog_offset_y_m = t.cog_y_m;
+      }
     }
     const TurnResult p = planar_turn(mt.planar, t.wl, t.wr, c.settle_s, c.measure_s);
     const TurnResult q = mujoco_turn(mt.mujoco, t.wl, t.wr, c.settle_s, c.measure_s);
@@ -395,8 +399,9 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
                                 : "";
     rep.rows.push_back(relative_row(std::string(t.label) + ": yaw rate", "rad/s", p.yaw_rate_radps, q.yaw_rate_radps,
                                     an.yaw_rate_radps, 2.0, hop));
-    if (t.cog_x_m == 0.0 && t.cog_y_m == 0.0)
-      rep.rows.push_back(relative_row(std::string(t.label) + ": chi", "-", p.chi, q.chi, chi0, kNaN));
+    // χ₀ = 1 + λ(a/b)² holds for equal wheel loads only (a centred CoG).
+    const bool centred = params.cog_offset_x_m == 0.0 && params.cog_offset_y_m == 0.0;
+    if (!t.move_cog) rep.rows.push_back(relative_row(std::string(t.label) + ": chi", "-", p.chi, q.chi, centred ? chi0 : kNaN, kNaN));
   }
 
   // Braking distance (no goal in the issue; the locked-wheel v²/(2μg) is only a lower bound here, since the
@@ -472,7 +477,8 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
     for (double eps : {1e-3, 1e-4, 1e-5, 1e-6}) {
       PlanarSetup ps = m.planar;
       ps.params.friction.regularisation_mps = eps;
-      ps.params.cog_offset_x_m += 0.04;
+      ps.params.cog_offset_x_m = 0.04;
+      ps.params.cog_offset_y_m = 0.0;
       add("planar eps", 1e3 * eps, "mm/s", "radius 2.5/3, CoG 40 mm forward (m)",
           planar_turn(ps, 2.5, 3.0, c.settle_s, c.measure_s).radius_m);
       add("planar eps", 1e3 * eps, "mm/s", "same, quasi-static solution (m)",
@@ -483,7 +489,8 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
       ms.options.noslip_iterations = it;
       add("mujoco noslip", it, "iterations", "chi 2.5/3 (-)", mujoco_turn(ms, 2.5, 3.0, c.settle_s, c.measure_s).chi);
       MujocoSetup mf = ms;
-      mf.params.cog_offset_x_m += 0.04;
+      mf.params.cog_offset_x_m = 0.04;
+      mf.params.cog_offset_y_m = 0.0;
       add("mujoco noslip", it, "iterations", "radius 2.5/3, CoG 40 mm forward (m)",
           mujoco_turn(mf, 2.5, 3.0, c.settle_s, c.measure_s).radius_m);
       add("mujoco noslip", it, "iterations", "braking distance (mm)", 1e3 * mujoco_braking_distance_m(ms, c.brake_speed_mps));
