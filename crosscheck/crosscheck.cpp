@@ -345,6 +345,9 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
   const std::string bad_params = sim::validate(params);
   if (!bad_params.empty()) throw std::invalid_argument("crosscheck: " + bad_params);
   if (!(mu > 0.0) || !std::isfinite(mu)) throw std::invalid_argument("crosscheck: friction coefficient must be > 0");
+  if (params.friction.lateral_ratio != 1.0)
+    throw std::invalid_argument("crosscheck: friction.lateral_ratio must be 1 (the MuJoCo model's friction is isotropic), got " +
+                                fmt(params.friction.lateral_ratio, 4));
   const auto t_start = Clock::now();
   const Models m = make_models(params, mu, c);
   CrosscheckReport rep;

@@ -83,7 +83,8 @@ struct CrosscheckReport {
 };
 
 /// Runs every experiment on both models. `params` is the scenario's robot, `friction_coeff` its ground's μ.
-/// Throws std::invalid_argument for an invalid config or params, std::runtime_error if MuJoCo fails to load.
+/// Throws std::invalid_argument for an invalid config or params (also for anisotropic friction, lateral_ratio ≠ 1,
+/// which the MuJoCo model cannot represent), std::runtime_error if MuJoCo fails to load.
 CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double friction_coeff, const CrosscheckConfig& config,
                                 const std::string& scenario_name = "");
 

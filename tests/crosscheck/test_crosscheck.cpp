@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -146,6 +147,27 @@ TEST(Crosscheck, CliBadInputExitsTwo) {
   }
   const georover_test::CliRunSplit r = georover_test::run_split("crosscheck no_such_scenario_xyz --quick");
   EXPECT_EQ(r.exit_code, 2);
+  // Anisotropic friction: a valid scenario the MuJoCo model cannot represent.
+  const std::string path = ::testing::TempDir() + "crosscheck_anisotropic.toml";
+  {
+    std::ifstream in(std::string(GEOROVER_SOURCE_DIR) + "/scenarios/flat_circle.toml");
+    std::ofstream out(path);
+    out << in.rdbuf() << "\n[friction]\nlateral_ratio = 0.5\n";
+  }
+  const georover_test::CliRunSplit an = georover_test::run_split("crosscheck '" + path + "' --quick");
+  EXPECT_EQ(an.exit_code, 2) << an.err;
+  EXPECT_NE(an.err.find("lateral_ratio"), std::string::npos) << an.err;
+  EXPECT_EQ(std::count(an.err.begin(), an.err.end(), '\n'), 1) << an.err;
+}
+
+// Tests that without MuJoCo's noslip post-solver its soft friction ignores the wheel loads at turn slips: the
+// CoG-forward turn then stays near the centred 2.24 m (why the cross-check enables noslip).
+TEST(Crosscheck, MujocoWithoutNoslipIgnoresTheLoads) {
+  crosscheck::MujocoSetup s = mujoco_setup();
+  s.options.noslip_iterations = 0;
+  s.params.cog_offset_x_m = 0.04;
+  const crosscheck::TurnResult t = crosscheck::mujoco_turn(s, 2.5, 3.0, 10.0, 3.0);
+  EXPECT_GT(t.radius_m, 2.0);
 }
 
 // Tests that `georover crosscheck --quick --json` prints every row with its fields, and that the rows with a goal
