@@ -46,6 +46,10 @@ Models make_models(const sim::VehicleParams& params, double mu, const Crosscheck
   m.mujoco.params = params;
   m.mujoco.options.friction_coeff = mu;
   m.mujoco.options.timestep_s = c.mujoco_dt_s;
+  sim::SpeedLoopConfig loop = c.speed_loop;
+  loop.mode = sim::SpeedLoopMode::kPerWheel;
+  m.planar.speed_loop = loop;
+  m.mujoco.options.speed_loop = loop;
   // The planar drive starts from a full battery: give the MuJoCo drive its open-circuit bus.
   m.mujoco.options.bus_voltage_v = sim::battery_ocv_v(params.battery, 1.0);
   return m;

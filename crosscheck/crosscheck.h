@@ -40,6 +40,9 @@ struct CrosscheckConfig {
   double tip_payload_kg = 3.0;   ///< tip-over: payload (kg)
   double tip_cog_offset_y_m = -0.05;  ///< tip-over: CoG of robot + payload, right (downhill) of the centre (m)
   bool convergence = true;       ///< also run the dt / ε / spring convergence studies
+  /// The wheel-speed loop of both models (the scenario's gains); its mode is forced to per wheel, so that every
+  /// wheel follows its setpoint in both.
+  sim::SpeedLoopConfig speed_loop = MujocoOptions::per_wheel_loop();
 };
 
 /// "" when valid, else a message naming the first bad field and its range.

@@ -70,6 +70,7 @@ void register_crosscheck(CLI::App& app, int* exit_code) {
     if (a->epsilon_mps) c.planar_eps_mps = *a->epsilon_mps;
     if (a->settle_s) c.settle_s = *a->settle_s;
     if (a->measure_s) c.measure_s = *a->measure_s;
+    c.speed_loop = sc.speed_loop;  // the scenario's gains; run_crosscheck makes it per wheel
     // The ground's μ under the start pose (a heightmap's friction map may vary; the cross-check is on a plane).
     const double mu = sc.ground->at(sc.start_x_m, sc.start_y_m).friction_coeff;
     crosscheck::CrosscheckReport rep;
