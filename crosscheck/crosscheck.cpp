@@ -46,6 +46,7 @@ Models make_models(const sim::VehicleParams& params, double mu, const Crosscheck
   m.mujoco.params = params;
   m.mujoco.options.friction_coeff = mu;
   m.mujoco.options.timestep_s = c.mujoco_dt_s;
+  m.mujoco.options.solref_timeconst_s = c.mujoco_solref_s;
   sim::SpeedLoopConfig loop = c.speed_loop;
   loop.mode = sim::SpeedLoopMode::kPerWheel;
   m.planar.speed_loop = loop;
@@ -73,6 +74,7 @@ std::string validate(const CrosscheckConfig& c) {
   if (bad(c.planar_dt_s, 1e-5, 0.01)) return "planar_dt_s must be in [1e-5, 0.01] s";
   if (!std::isfinite(c.planar_eps_mps) || c.planar_eps_mps > 1.0) return "planar_eps_mps must be <= 1 m/s";
   if (bad(c.mujoco_dt_s, 1e-5, 0.005)) return "mujoco_dt_s must be in [1e-5, 0.005] s";
+  if (bad(c.mujoco_solref_s, 2.0 * c.mujoco_dt_s, 1.0)) return "mujoco_solref_s must be in [2 mujoco_dt_s, 1] s";
   if (bad(c.settle_s, 0.5, 1000.0)) return "settle_s must be in [0.5, 1000] s";
   if (bad(c.measure_s, 0.5, 1000.0)) return "measure_s must be in [0.5, 1000] s";
   if (c.bisection_steps < 1 || c.bisection_steps > 40) return "bisection_steps must be in [1, 40]";
@@ -360,6 +362,7 @@ CrosscheckReport run_crosscheck(const sim::VehicleParams& params, double mu, con
   rep.planar_eps_mps = m.planar.params.friction.regularisation_mps;
   rep.planar_dt_s = c.planar_dt_s;
   rep.mujoco_dt_s = c.mujoco_dt_s;
+  rep.mujoco_solref_s = c.mujoco_solref_s;
   rep.quick = c.quick;
 
   const auto& robot = params.robot;
@@ -559,7 +562,8 @@ std::string to_markdown(const CrosscheckReport& rep) {
   o << "Cross-check of the planar model against MuJoCo " << mjVERSION_HEADER / 100 << "." << (mjVERSION_HEADER / 10) % 10
     << "." << mjVERSION_HEADER % 10 << ", scenario " << (rep.scenario.empty() ? "-" : rep.scenario) << ": mu "
     << fmt(rep.friction_coeff, 3) << ", planar eps " << fmt(1e3 * rep.planar_eps_mps, 3) << " mm/s, planar dt "
-    << fmt(1e3 * rep.planar_dt_s, 3) << " ms, MuJoCo dt " << fmt(1e3 * rep.mujoco_dt_s, 3) << " ms"
+    << fmt(1e3 * rep.planar_dt_s, 3) << " ms, MuJoCo dt " << fmt(1e3 * rep.mujoco_dt_s, 3) << " ms, MuJoCo solref "
+    << fmt(1e3 * rep.mujoco_solref_s, 3) << " ms"
     << (rep.quick ? " (quick)" : "") << "; " << fmt(rep.wall_s, 1) << " s wall.\n\n"
     << "| experiment | unit | planar | MuJoCo | analytic | diff | goal | pass | note |\n"
     << "|---|---|---|---|---|---|---|---|---|\n";

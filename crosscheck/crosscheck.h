@@ -28,6 +28,7 @@ struct CrosscheckConfig {
   /// of the quasi-static solution (docs/vehicle-model.md §12); the scenario default 1 mm/s is 6.7 % off there.
   double planar_eps_mps = 1e-5;
   double mujoco_dt_s = 1e-3;     ///< MuJoCo step (s), > 0
+  double mujoco_solref_s = 0.02; ///< MuJoCo contact solref time constant (s), ≥ 2 mujoco_dt_s
   /// Turns: time before the measurement window (s). MuJoCo's low-speed turns need ~10 s: at small slip its soft
   /// friction is viscous, and the speed loop's integral settles against that damping with a time constant of ~1.5 s.
   double settle_s = 12.0;
@@ -78,7 +79,7 @@ struct CrosscheckReport {
   std::string scenario;
   double friction_coeff = 0;
   double planar_eps_mps = 0;
-  double planar_dt_s = 0, mujoco_dt_s = 0;
+  double planar_dt_s = 0, mujoco_dt_s = 0, mujoco_solref_s = 0;
   bool quick = false;
   std::vector<CrosscheckRow> rows;
   std::vector<ConvergencePoint> convergence;

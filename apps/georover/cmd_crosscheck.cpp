@@ -22,7 +22,7 @@ struct CrosscheckArgs {
   bool quick = false;
   bool no_convergence = false;
   std::string out_md;
-  std::optional<double> mujoco_dt_s, planar_dt_s, epsilon_mps, settle_s, measure_s;
+  std::optional<double> mujoco_dt_s, mujoco_solref_s, planar_dt_s, epsilon_mps, settle_s, measure_s;
 };
 
 // A number for JSON: null when not finite (NaN analytic values, infinite radii).
@@ -42,6 +42,8 @@ void register_crosscheck(CLI::App& app, int* exit_code) {
   cmd->add_flag("--no-convergence", a->no_convergence, "Skip the dt / epsilon / spring convergence studies");
   cmd->add_option("--out", a->out_md, "Also write the markdown table to this file");
   add_number(*cmd, "--mujoco-dt", &a->mujoco_dt_s, {1e-5, 0.005, false, false, false, "s"}, "MuJoCo step (s); default 0.001");
+  add_number(*cmd, "--mujoco-solref", &a->mujoco_solref_s, {0.002, 1.0, false, false, false, "s"},
+             "MuJoCo contact solref time constant (s), at least 2 MuJoCo steps; default 0.02");
   add_number(*cmd, "--planar-dt", &a->planar_dt_s, {1e-5, 0.01, false, false, false, "s"}, "Planar step (s); default 0.001");
   add_number(*cmd, "--epsilon", &a->epsilon_mps, {1e-6, 1.0, false, false, false, "m/s"},
              "Planar friction regularisation velocity (m/s); default: the scenario's");
@@ -66,6 +68,7 @@ void register_crosscheck(CLI::App& app, int* exit_code) {
     }
     if (a->no_convergence) c.convergence = false;
     if (a->mujoco_dt_s) c.mujoco_dt_s = *a->mujoco_dt_s;
+    if (a->mujoco_solref_s) c.mujoco_solref_s = *a->mujoco_solref_s;
     if (a->planar_dt_s) c.planar_dt_s = *a->planar_dt_s;
     if (a->epsilon_mps) c.planar_eps_mps = *a->epsilon_mps;
     if (a->settle_s) c.settle_s = *a->settle_s;
@@ -104,6 +107,7 @@ void register_crosscheck(CLI::App& app, int* exit_code) {
       j["planar_eps_mps"] = rep.planar_eps_mps;
       j["planar_dt_s"] = rep.planar_dt_s;
       j["mujoco_dt_s"] = rep.mujoco_dt_s;
+      j["mujoco_solref_s"] = rep.mujoco_solref_s;
       j["quick"] = rep.quick;
       j["wall_s"] = rep.wall_s;
       j["all_pass"] = all_pass;
