@@ -38,17 +38,17 @@ void register_crosscheck(CLI::App& app, int* exit_code) {
   cmd->add_option("scenario", a->scenario, "Scenario file, or the name of an embedded one (its robot and ground mu)")
       ->required();
   cmd->add_flag("--json", a->json, "Print the rows as JSON: {experiment, planar, mujoco, analytic, unit, diff, goal, pass}");
-  cmd->add_flag("--quick", a->quick, "A small size for CI (one turn, coarse bisections, no convergence studies)");
-  cmd->add_flag("--no-convergence", a->no_convergence, "Skip the dt / epsilon / spring convergence studies");
+  cmd->add_flag("--quick", a->quick, "A small size for CI (two low-speed turns, coarse bisections, no convergence studies)");
+  cmd->add_flag("--no-convergence", a->no_convergence, "Skip the dt / epsilon / noslip / solref / spring convergence studies");
   cmd->add_option("--out", a->out_md, "Also write the markdown table to this file");
   add_number(*cmd, "--mujoco-dt", &a->mujoco_dt_s, {1e-5, 0.005, false, false, false, "s"}, "MuJoCo step (s); default 0.001");
   add_number(*cmd, "--mujoco-solref", &a->mujoco_solref_s, {0.002, 1.0, false, false, false, "s"},
              "MuJoCo contact solref time constant (s), at least 2 MuJoCo steps; default 0.02");
   add_number(*cmd, "--planar-dt", &a->planar_dt_s, {1e-5, 0.01, false, false, false, "s"}, "Planar step (s); default 0.001");
   add_number(*cmd, "--epsilon", &a->epsilon_mps, {1e-6, 1.0, false, false, false, "m/s"},
-             "Planar friction regularisation velocity (m/s); default: the scenario's");
-  add_number(*cmd, "--settle", &a->settle_s, {0.5, 1000.0, false, false, false, "s"}, "Turns: settling time (s)");
-  add_number(*cmd, "--measure", &a->measure_s, {0.5, 1000.0, false, false, false, "s"}, "Turns: measurement window (s)");
+             "Planar friction regularisation velocity (m/s); default 1e-5, chosen by convergence (docs/vehicle-model.md §12), not the scenario's friction.regularisation_mps");
+  add_number(*cmd, "--settle", &a->settle_s, {0.5, 1000.0, false, false, false, "s"}, "Turns: settling time (s); default 12 (--quick 10)");
+  add_number(*cmd, "--measure", &a->measure_s, {0.5, 1000.0, false, false, false, "s"}, "Turns: measurement window (s); default 15 (--quick 4)");
   cmd->callback([a, exit_code] {
     sim::Scenario sc;
     try {
