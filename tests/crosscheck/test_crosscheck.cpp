@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -170,11 +172,18 @@ TEST(Crosscheck, MujocoWithoutNoslipIgnoresTheLoads) {
   EXPECT_GT(t.radius_m, 2.0);
 }
 
-// Tests that `georover crosscheck --quick --json` prints every row with its fields, and that the rows with a goal
-// pass at the CI size (low-speed turn, slide and tip angles).
+// Tests that `georover crosscheck --quick --json --out FILE` prints every row with its fields, writes the markdown
+// table, and that the rows with a goal pass at the CI size (low-speed turns, slide and tip angles).
 TEST(Crosscheck, CliQuickJsonHasEveryRow) {
-  const georover_test::CliRunSplit r = georover_test::run_split("crosscheck flat_circle --quick --json");
+  const std::string md_path = ::testing::TempDir() + "crosscheck_quick.md";
+  std::remove(md_path.c_str());
+  const georover_test::CliRunSplit r =
+      georover_test::run_split("crosscheck flat_circle --quick --json --out '" + md_path + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream md(md_path);
+  std::stringstream table;
+  table << md.rdbuf();
+  EXPECT_NE(table.str().find("| experiment | unit | planar | MuJoCo |"), std::string::npos) << table.str();
   const nlohmann::json j = nlohmann::json::parse(r.out);
   ASSERT_GE(j["rows"].size(), 6u);
   bool saw_slide = false, saw_tip = false, saw_speed = false;
