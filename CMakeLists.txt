@@ -171,13 +171,14 @@ file(GLOB GEOROVER_APP_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/apps/geor
 list(REMOVE_ITEM GEOROVER_APP_SOURCES ${PROJECT_SOURCE_DIR}/apps/georover/main.cpp)
 add_library(georover_cli STATIC ${GEOROVER_APP_SOURCES} ${GEOROVER_VERSION_CPP})
 add_dependencies(georover_cli georover_version_info)
-target_link_libraries(georover_cli PUBLIC georover_analysis georover_nav georover_station georover_crosscheck CLI11::CLI11
-                      nlohmann_json::nlohmann_json)
-target_compile_definitions(georover_cli PUBLIC GEOROVER_HAVE_MUJOCO=1)
+target_link_libraries(georover_cli PUBLIC georover_analysis georover_nav georover_station CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET georover_hil)
   target_link_libraries(georover_cli PUBLIC georover_hil)
   target_compile_definitions(georover_cli PUBLIC GEOROVER_HAVE_HIL=1)
 endif()
+# `georover crosscheck` (the MuJoCo cross-check of the vehicle model).
+target_link_libraries(georover_cli PUBLIC georover_crosscheck)
+target_compile_definitions(georover_cli PUBLIC GEOROVER_HAVE_MUJOCO=1)
 if(DEFINED GEOROVER_FIRMWARE_DIR)
   target_compile_definitions(georover_cli PUBLIC GEOROVER_DEFAULT_HEX="${GEOROVER_FIRMWARE_DIR}/georover.hex")
 endif()

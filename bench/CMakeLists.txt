@@ -1,4 +1,5 @@
 find_package(benchmark REQUIRED)
 file(GLOB GEOROVER_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(georover_bench ${GEOROVER_BENCH_SOURCES})
-target_link_libraries(georover_bench PRIVATE georover_cli georover_crosscheck georover_analysis georover_nav georover_mission benchmark::benchmark benchmark::benchmark_main)
+target_link_libraries(georover_bench PRIVATE georover_crosscheck)  # bench_crosscheck.cpp
+target_link_libraries(georover_bench PRIVATE georover_cli georover_analysis georover_nav georover_mission benchmark::benchmark benchmark::benchmark_main)
