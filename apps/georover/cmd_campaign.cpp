@@ -328,7 +328,7 @@ int run_campaign(const CampaignArgs& a, CampaignMpi* mpi) {
   for (size_t k = 0; k < todo.size(); ++k)
     if (int(k % size_t(ranks)) == (mpi ? mpi->rank() : 0)) mine.push_back(todo[k]);
   const bool tty = root && isatty(STDERR_FILENO) && !a.json;
-  ProgressBar bar(tty ? stderr : nullptr);
+  ProgressBar bar(tty ? stderr : nullptr, "runs");
   const StopSignals stop_signals;
   std::vector<Child> running;
   size_t next = 0, finished = 0, failed = 0;

@@ -19,7 +19,7 @@ std::string format_clock(double seconds) {
   return buf;
 }
 
-std::string format_progress(double t_s, double total_s, double wall_s, bool done) {
+std::string format_progress(double t_s, double total_s, double wall_s, bool done, const char* unit) {
   const double total = total_s > 0 ? total_s : 0.0;
   const double t = std::clamp(std::isfinite(t_s) ? t_s : 0.0, 0.0, total);
   const double fraction = done ? 1.0 : (total > 0 ? t / total : 0.0);
@@ -27,7 +27,13 @@ std::string format_progress(double t_s, double total_s, double wall_s, bool done
   std::string bar(static_cast<size_t>(filled), '#');
   bar.resize(kBarWidth, ' ');
   char buf[160];
-  if (done) {
+  if (unit && done) {
+    std::snprintf(buf, sizeof buf, "  [%s] 100 %%  %.0f %s in %s", bar.c_str(), t, unit, format_clock(wall_s).c_str());
+  } else if (unit) {
+    const double left_s = t > 0 && wall_s > 0 ? (total - t) * wall_s / t : NAN;
+    std::snprintf(buf, sizeof buf, "  [%s] %3d %%  %.0f / %.0f %s  ETA %s", bar.c_str(), static_cast<int>(100.0 * fraction), t, total,
+                  unit, format_clock(left_s).c_str());
+  } else if (done) {
     std::snprintf(buf, sizeof buf, "  [%s] 100 %%  %.1f s simulated in %s", bar.c_str(), t, format_clock(wall_s).c_str());
   } else {
     // Time left at the mean rate so far (simulated seconds per wall second).
@@ -38,7 +44,7 @@ std::string format_progress(double t_s, double total_s, double wall_s, bool done
   return buf;
 }
 
-ProgressBar::ProgressBar(std::FILE* out) : out_(out), start_(std::chrono::steady_clock::now()) {}
+ProgressBar::ProgressBar(std::FILE* out, const char* unit) : out_(out), unit_(unit), start_(std::chrono::steady_clock::now()) {}
 
 double ProgressBar::wall_s() const {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -48,7 +54,7 @@ void ProgressBar::update(double t_s, double total_s) {
   total_s_ = total_s;
   if (!out_) return;
   // Padding overwrites what a longer previous line left behind.
-  std::fprintf(out_, "\r%s   ", format_progress(t_s, total_s, wall_s(), false).c_str());
+  std::fprintf(out_, "\r%s   ", format_progress(t_s, total_s, wall_s(), false, unit_).c_str());
   std::fflush(out_);
   drawn_ = true;
 }
@@ -56,7 +62,7 @@ void ProgressBar::update(double t_s, double total_s) {
 void ProgressBar::finish(double t_s) {
   if (!out_) return;
   const double total = std::max(total_s_, t_s);
-  std::fprintf(out_, "\r%s   \n", format_progress(t_s, total, wall_s(), true).c_str());
+  std::fprintf(out_, "\r%s   \n", format_progress(t_s, total, wall_s(), true, unit_).c_str());
   std::fflush(out_);
   drawn_ = false;
 }

@@ -15,7 +15,9 @@ namespace georover_cli {
 /// when the run stopped before total_s) and the wall time it took:
 /// "  [########################################] 100 %  20.0 s simulated in 0:05".
 /// `t_s` is clamped to [0, total_s]; `wall_s` is the wall-clock time since the start (s).
-std::string format_progress(double t_s, double total_s, double wall_s, bool done);
+/// With `unit` (e.g. "runs", for `georover campaign`) the counts are whole things of that unit instead of
+/// simulated seconds: "  [####  ]  10 %  100 / 1000 runs  ETA 3:10", done "… 100 %  1000 runs in 31:40".
+std::string format_progress(double t_s, double total_s, double wall_s, bool done, const char* unit = nullptr);
 
 /// A duration for people: "0:07", "12:05", "1:02:03" (rounded to whole seconds; "--:--" if not finite or < 0).
 std::string format_clock(double seconds);
@@ -23,7 +25,8 @@ std::string format_clock(double seconds);
 /// Draws the bar on `out` (nullptr: draws nothing). Not thread-safe; one run per bar.
 class ProgressBar {
  public:
-  explicit ProgressBar(std::FILE* out);
+  /// `unit`: count things of that unit (format_progress), e.g. "runs"; nullptr: simulated seconds.
+  explicit ProgressBar(std::FILE* out, const char* unit = nullptr);
   /// Redraws the bar at simulated time `t_s` of `total_s` (s).
   void update(double t_s, double total_s);
   /// Ends the bar full, with the final simulated time `t_s` (s), also when the run ended early, and a newline.
@@ -34,6 +37,7 @@ class ProgressBar {
  private:
   double wall_s() const;
   std::FILE* out_;
+  const char* unit_;
   std::chrono::steady_clock::time_point start_;
   double total_s_ = 0;
   bool drawn_ = false;

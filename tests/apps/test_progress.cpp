@@ -24,6 +24,14 @@ TEST(Progress, RunningBarHasTimeAndEta) {
   EXPECT_NE(format_progress(1.0, 3600.0, 2.0, false).find("ETA 1:59:58"), std::string::npos);
 }
 
+// Tests the bar in counted things (a campaign's runs): 100 of 1000 runs in 20 s leave 900 in 180 s.
+TEST(Progress, BarInRunsCountsWholeRuns) {
+  EXPECT_EQ(format_progress(100.0, 1000.0, 20.0, false, "runs"),
+            "  [####                                    ]  10 %  100 / 1000 runs  ETA 3:00");
+  EXPECT_EQ(format_progress(1000.0, 1000.0, 1900.0, true, "runs"),
+            "  [########################################] 100 %  1000 runs in 31:40");
+}
+
 // Tests that the finished bar is full and shows the final time, also when the run stopped early.
 TEST(Progress, FinishedBarIsFull) {
   EXPECT_EQ(format_progress(20.0, 20.0, 5.2, true),
